@@ -59,7 +59,8 @@ class WallConfig:
       the surface; a half keeps the band's middle, so the surface is within half a node.
     - ``min_inlier_fraction``: a scan counts only when at least this fraction of its hits
       lie on the map (``MatchResult.inlier_fraction``); right matches in the arena keep
-      84-99 %, so 0.75 leaves out only the doubtful ones.
+      84-99 %, and 55 % beside a long wall the map lacks, which is just what must join the
+      field: 0.5, with ``max_prior_m`` below, leaves out the doubtful ones.
     - ``max_prior_m``: and only when the guess was already this close (the localiser's
       uncertainty before the match): it is tracking, not recovering from a jump.
     - ``max_range``: hits further away are too noisy to place a wall (the A1's sigma is
@@ -72,7 +73,7 @@ class WallConfig:
     min_scans: int = 6
     min_log_odds: float = 2.0
     peak_fraction: float = 0.5
-    min_inlier_fraction: float = 0.75
+    min_inlier_fraction: float = 0.5
     max_prior_m: float = 0.03
     max_range: float = 3.0
     baseline_m: float = 0.05

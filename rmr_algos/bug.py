@@ -30,11 +30,11 @@ from enum import StrEnum
 import numpy as np
 
 from rmr_algos.bug_config import BugConfig
-from rmr_algos.bug_episode import Episode
-from rmr_algos.bug_follow import Command, arc_free_length, nearest_on_side, speed_limit, steer, wall_command
+from rmr_algos.bug_episode import Episode, run_limit
+from rmr_algos.bug_follow import Command, arc_free_length, speed_limit, steer, wall_command
 from rmr_algos.bug_graph import LEFT, RIGHT, Node, best_node, blocking_hit, choose_side
 from rmr_algos.bug_scan import SeenBoundary, in_free_space, to_robot
-from rmr_algos.bug_view import ScanView, boundary_distance, label_near, read_scan
+from rmr_algos.bug_view import ScanView, boundary_distance, read_scan
 from rmr_algos.control import PositionRegulator, RegulatorConfig, ramp_toward
 from rmr_algos.geometry import wrap_angle
 from rmr_algos.transform import Pose
@@ -44,7 +44,6 @@ __all__ = ["BugState", "BugConfig", "Transition", "TangentBug", "LEFT", "RIGHT"]
 MAX_TRANSITIONS_PER_STEP = 4  # a step may chain a few transitions, never loop in them
 STALL_SPEED_M_S = 0.05  # held below this by the speed limit counts as blocked
 SPEED_BUFFER_M = 0.05  # the speed limit's stop comes this much early (scan age, link delay)
-ALIGNED_RAD = math.radians(30.0)  # the wall this near abeam: following proper, the loop starts
 STANDOFF_REACH_M = 1.5  # a blocking hit farther than this is not driven to: its boundary's nearest is
 STEADY_TURN_RAD_S = 0.6  # a scan taken turning faster is smeared (0.7 deg per 20 ms of delay)
 EMPTY_POINTS = np.zeros((0, 2))
@@ -111,6 +110,7 @@ class TangentBug:
         self._endpoint: Node | None = None  # the endpoint headed for
         self._leave_point = self.goal  # leaving the boundary: the free point made for
         self._blocked_s = 0.0
+        self._escape = 1.0  # held up: the way to turn in place (+1 left)
         self._episode: Episode | None = None
         self._handlers: dict[BugState, Callable[[Pose, float, float], Command | None]] = {
             BugState.GO_TO_GOAL: self._motion_to_goal,
@@ -253,6 +253,10 @@ class TangentBug:
         else:
             command = self._towards(pose, node.point, dt)
         if self._blocked_s > c.stall_time:
+            if node.is_goal and distance < c.blocked_goal_radius:  # as near as the walls allow
+                self._go(BugState.REACHED, f"stopped {100.0 * distance:.1f} cm from the goal: a wall "
+                         f"within {100 * c.stop_margin:.0f} cm of the body bars the rest")
+                return self._ramped(0.0, 0.0)
             return self._to_boundary(pose, distance, f"held up {self._blocked_s:.1f} s by "
                                      "something in the way")
         return command
@@ -289,7 +293,6 @@ class TangentBug:
         standoff = wall + c.wall_distance * away / max(float(np.hypot(*away)), 1e-9)
         side = self._endpoint.side if self._endpoint is not None else choose_side(view, here, self.goal, k)
         self._episode = Episode(side, d_followed, _xy_of(standoff))
-        self._episode.followed = blocker
         self._endpoint = None
         self.target = None
         if view.d_reach < d_followed - c.leave_margin <= distance:
@@ -304,18 +307,9 @@ class TangentBug:
         c, view, ep = self.config, self.view, self._episode
         assert view is not None and ep is not None
         here = (pose.x, pose.y)
-        if self._fresh and ep.followed is not None:  # the boundary followed, in the new scan
-            ep.label = label_near(view, ep.followed)
-        wall = nearest_on_side(self._local, ep.side, c.front_half_angle, view.labels, ep.label,
-                               c.stop_radius + c.safety_margin)
-        if wall is not None:
-            ep.label, ep.followed = int(view.labels[wall.hit]), _xy_of(view.hits[wall.hit])
+        wall = ep.track(view, self._local, here, pose.theta, self._fresh, c)
         near = float(np.hypot(self._local[:, 0], self._local[:, 1]).min(initial=math.inf))
-        set_distance = ep.wall(c)[0]
-        at_wall = near <= set_distance + c.engage_tolerance or math.dist(here, ep.standoff) < c.endpoint_reached
-        if (not ep.engaged and wall is not None and wall.distance <= set_distance + c.engage_tolerance
-                and abs(wrap_angle(wall.bearing - ep.side * math.pi / 2.0)) < ALIGNED_RAD):
-            ep.engage(here, pose.theta)
+        at_wall = near <= ep.wall(c)[0] + c.engage_tolerance or math.dist(here, ep.standoff) < c.endpoint_reached
         if self._fresh and self._steady and wall is not None:
             ep.d_followed = min(ep.d_followed, boundary_distance(
                 view, int(view.labels[wall.hit]), here, c.followed_range, self.goal))
@@ -347,8 +341,8 @@ class TangentBug:
         self.target = None
         v, omega = wall_command(self._local, ep.side, c, wall, *ep.wall(c))
         v = self._limited(v, omega, dt)
-        if self._blocked_s > 0.0:  # an inside corner came too close: turn away from the wall
-            omega = -ep.side * c.max_turn / 2.0
+        if self._blocked_s > 0.0:  # held up: turn in place from what is in the way
+            omega = self._escape * c.max_turn / 2.0
         return self._ramped(v, omega)
 
     # ---- leaving the boundary ----
@@ -377,10 +371,8 @@ class TangentBug:
     # ---- limits ----
 
     def _check_run_limit(self) -> None:
-        """The whole run's limit: ``run_limit_factor`` times the boundary seen (plus twice the
-        start's distance to the goal), in metres and, at ``min_average_speed``, in seconds."""
         c = self.config
-        limit = c.run_limit_factor * self.seen.length + 2.0 * self._start_distance + c.limit_slack
+        limit = run_limit(self.seen.length, self._start_distance, c)
         elapsed = sum(self.time_in_state.values())
         if self.driven > limit or elapsed > limit / c.min_average_speed:
             self._go(BugState.FAILED, f"drove {self.driven:.1f} m in {elapsed:.0f} s, more than "
@@ -409,9 +401,11 @@ class TangentBug:
         of a hit along the arc it drives (no cap if the arc is free for the ``to_go`` metres
         left to a stop); being held back counts towards a stall."""
         c = self.config
-        free = arc_free_length(self._local, v, omega, c.stop_radius)
-        limit = math.inf if free >= to_go else speed_limit(free, SPEED_BUFFER_M, c.brake_decel)
+        arc = arc_free_length(self._local, v, omega, c.stop_radius)
+        limit = math.inf if arc.free >= to_go else speed_limit(arc.free, SPEED_BUFFER_M, c.brake_decel)
         held = v > 0.0 and limit < STALL_SPEED_M_S  # wants to move, may not
+        if held and self._blocked_s == 0.0:  # turn from what is in the way, one way until free
+            self._escape = -math.copysign(1.0, float(self._local[arc.blocker, 1]))
         self._blocked_s = self._blocked_s + dt if held else 0.0
         return min(v, limit)
 

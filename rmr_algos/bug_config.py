@@ -32,6 +32,7 @@ class BugConfig:
     stop_margin: float = 0.03  # the body never comes nearer a hit than this: speed allows a stop
     brake_decel: float = 1.0  # m/s^2 the speed limit counts on (the ramp brakes at 5)
     goal_tolerance: float = 0.02
+    blocked_goal_radius: float = 0.10  # held up this near the goal: stop there, as near as it gets
     # The scan.
     open_range: float = 4.0
     discontinuity_jump: float = 0.3

@@ -1,4 +1,5 @@
-"""One boundary-following episode of the tangent bug: d_followed, loop closure, limits.
+"""One boundary-following episode of the tangent bug: the wall followed, d_followed, loop
+closure, limits.
 
 Kept apart from the state machine so that its bookkeeping reads as the paper states it: the
 robot follows the boundary, keeping the least distance to the goal of the boundary followed
@@ -12,12 +13,18 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from rmr_algos.bug_config import BugConfig
+from rmr_algos.bug_follow import WallView, nearest_on_side
+from rmr_algos.bug_view import ScanView, hit_near
 from rmr_algos.geometry import wrap_angle
 
-__all__ = ["Episode"]
+__all__ = ["Episode", "run_limit"]
 
 Point = tuple[float, float]
+ALIGNED_RAD = math.radians(30.0)  # the wall this near abeam: following proper, the loop starts
+FOLLOWED_NEAR_M = 0.6  # the wall followed farther than this: lost, any wall on the side will do
 
 
 @dataclass
@@ -35,7 +42,7 @@ class Episode:
     time: float = 0.0  # s since then
     away: bool = False  # has been loop_away from the start
     followed: Point | None = None  # the hit followed now (world)
-    label: int | None = None  # its boundary's label in the latest scan
+    hit: int | None = None  # its index in the latest scan
     tight: bool = False  # the second lap, nearer the wall
 
     def wall(self, config: BugConfig) -> tuple[float, float]:
@@ -52,6 +59,26 @@ class Episode:
         self.tight, self.length, self.time, self.away = True, 0.0, 0.0, False
         self.engage(here, heading)
         self.d_followed = d_followed
+
+    def track(self, view: ScanView, local: np.ndarray, here: Point, heading: float, fresh: bool,
+              config: BugConfig) -> WallView | None:
+        """The hit to follow now (``local``: the scan's hits in the robot frame): the nearest
+        on the side joined to the one followed (``nearest_on_side``); following proper begins
+        once it is within the set distance and abeam."""
+        c = config
+        if fresh and self.followed is not None:  # the wall followed, in the new scan
+            self.hit = hit_near(view, self.followed)
+        if self.followed is not None and math.dist(here, self.followed) > FOLLOWED_NEAR_M:
+            self.hit = None
+        wall = nearest_on_side(local, self.side, c.front_half_angle, view.steps, self.hit,
+                               c.stop_radius + c.safety_margin, 2.0 * c.stop_radius)
+        if wall is None:
+            return None
+        self.hit, self.followed = wall.hit, (float(view.hits[wall.hit, 0]), float(view.hits[wall.hit, 1]))
+        if (not self.engaged and wall.distance <= self.wall(c)[0] + c.engage_tolerance
+                and abs(wrap_angle(wall.bearing - self.side * math.pi / 2.0)) < ALIGNED_RAD):
+            self.engage(here, heading)
+        return wall
 
     def engage(self, here: Point, heading: float) -> None:
         """Following proper begins: the loop is counted from here. d_followed starts again from
@@ -82,3 +109,9 @@ class Episode:
     @staticmethod
     def limit(seen_length: float, config: BugConfig) -> float:
         return config.follow_limit_factor * seen_length + config.limit_slack
+
+
+def run_limit(seen_length: float, start_distance: float, config: BugConfig) -> float:
+    """The whole run's limit (m; at ``min_average_speed``, s): ``run_limit_factor`` times the
+    boundary seen plus twice the start's distance to the goal."""
+    return config.run_limit_factor * seen_length + 2.0 * start_distance + config.limit_slack

@@ -28,7 +28,7 @@ from rmr_algos.bug_scan import (
 )
 from rmr_algos.transform import Pose
 
-__all__ = ["ScanView", "read_scan", "boundary_distance", "label_near", "ENDPOINT_FRACTIONS"]
+__all__ = ["ScanView", "read_scan", "boundary_distance", "hit_near", "hit_steps", "ENDPOINT_FRACTIONS"]
 
 # An endpoint's target is pulled in to these fractions of its offset until clear of every hit:
 # 0.35 m, 0.30 m, 0.26 m by default, so that a gap of 0.55 m still has a target in its middle.
@@ -51,6 +51,7 @@ class ScanView:
     clear: np.ndarray  # (K,) the target lies a clearance from every hit
     sides: np.ndarray  # (K,) +1: the gap is counter-clockwise of the tip (seen from the lidar)
     end_labels: np.ndarray  # (K,)
+    steps: np.ndarray  # (N,) how far each hit is from the next counter-clockwise (inf across a gap)
     d_reach: float
     reach_point: np.ndarray  # (2,)
     seen: SeenBoundary
@@ -86,7 +87,7 @@ def read_scan(pose: Pose, angles: np.ndarray, ranges: np.ndarray, valid: np.ndar
     seen.add(hits)
     return ScanView(origin, directions, free, hits, labels[hit], to_world(lidar, tips),
                     to_world(lidar, targets), clear, found.far_side, labels[found.near],
-                    d_reach, reach_point, seen)
+                    hit_steps(local, np.nonzero(hit)[0], r.shape[0]), d_reach, reach_point, seen)
 
 
 def boundary_distance(view: ScanView, label: int, here: tuple[float, float], reach: float,
@@ -101,9 +102,19 @@ def boundary_distance(view: ScanView, label: int, here: tuple[float, float], rea
     return float(np.hypot(near[:, 0] - goal[0], near[:, 1] - goal[1]).min())
 
 
-def label_near(view: ScanView, point: tuple[float, float]) -> int:
-    """The label of the hit nearest ``point``: a boundary followed, found again in a new scan
-    (-1 when the scan has no hit)."""
+def hit_near(view: ScanView, point: tuple[float, float]) -> int | None:
+    """The index of the hit nearest ``point``: the wall followed, found again in a new scan."""
     if view.hits.shape[0] == 0:
-        return -1
-    return int(view.labels[int(np.argmin(np.hypot(view.hits[:, 0] - point[0], view.hits[:, 1] - point[1])))])
+        return None
+    return int(np.argmin(np.hypot(view.hits[:, 0] - point[0], view.hits[:, 1] - point[1])))
+
+
+def hit_steps(points: np.ndarray, rays: np.ndarray, n_rays: int) -> np.ndarray:
+    """How far each of the angle-sorted ``points`` (seen on ``rays`` of ``n_rays``) is from the
+    next one counter-clockwise: ``inf`` when rays with no return lie between them."""
+    if points.shape[0] == 0:
+        return np.zeros(0)
+    nxt = np.roll(points, -1, axis=0)
+    steps = np.hypot(nxt[:, 0] - points[:, 0], nxt[:, 1] - points[:, 1])
+    adjacent = (np.roll(rays, -1) - rays) % n_rays == 1
+    return np.where(adjacent | (points.shape[0] == 1), steps, np.inf)

@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Literal, NamedTuple
+from typing import Literal, NamedTuple, Protocol
 
 import numpy as np
 
@@ -51,6 +51,13 @@ TURN_DONE_DEG = 10.0
 TURN_AGAIN_DEG = 30.0
 # "arc": with the target further off the heading than this, turn in place first.
 ARC_TURN_LIMIT_DEG = 60.0
+# Between ARC_TURN_LIMIT and NEAR_WALL_ARC_LIMIT off the target's bearing an arc starts only
+# if the robot fits along its first ARC_HORIZON_S (``Surroundings.arc_fits``): a wide arc
+# first runs on along the heading, off the line the planner checked (seen: 11 cm for 60 deg
+# at 0.5 m/s, from a start 41 cm from a wall and facing it, into the wall in 1.4 s). Below
+# 20 deg the sweep is a few cm. The horizon is the time to turn 60 deg at half the top rate.
+NEAR_WALL_ARC_LIMIT_DEG = 20.0
+ARC_HORIZON_S = 1.0
 # Near a final goal: stop turning once the goal lies within this fraction of the goal
 # tolerance of the heading line; start turning again only past the larger fraction.
 NEAR_LATERAL_STOP = 0.5
@@ -60,12 +67,16 @@ NEAR_LATERAL_START = 0.75
 CIRCLE_ENGAGE = 0.5
 CIRCLE_RELEASE = 0.5
 TINY_DISTANCE_M = 1e-9  # below this there is no direction to the target
+TIGHT_PASS_M = 0.03  # a waypoint this near counts as passed even where the shortcut does not fit
+STILL_SPEED_M_S = 1e-3  # a commanded speed below this is the law no longer pushing
 # The clearance cap: SLOW_SPEED at the planner's lethal radius (the closest a plan comes to a
-# wall), rising linearly to full speed at FULL_SPEED_CLEARANCE. At 0.2 m/s the tightest arc
-# (v / max_turn) has a 13 cm radius against 33 cm at 0.5 m/s, and the ramp's brake stops in
-# 4 mm. A 0.60 m gap (the issue's box and wall: 12.5 cm a side) and anything wider is driven
-# at full speed, a 0.55 m passage (0.275 m) at 0.42 m/s.
-SLOW_SPEED_M_S = 0.2
+# wall), rising linearly to full speed at FULL_SPEED_CLEARANCE. At 0.3 m/s the tightest arc
+# (v / max_turn) has a 16 cm radius against 26 cm at 0.5 m/s, and the ramp's brake stops in
+# 1 cm. A 0.60 m gap (the issue's box and wall: 12.5 cm a side) and anything wider is driven
+# at full speed, a 0.55 m passage (0.275 m) at 0.45 m/s. (0.2 m/s here cost 2 % of the time
+# on the tuning arenas and changed no outcome.)
+SLOW_SPEED_M_S = 0.3
+MAX_TURN_RAD_S = 1.9  # the Kobuki's gyro is specified to 110 deg/s (1.92 rad/s): no faster
 SLOW_CLEARANCE_M = LETHAL_RADIUS_M
 FULL_SPEED_CLEARANCE_M = 0.30
 
@@ -108,16 +119,18 @@ class RegulatorConfig:
     ki_heading: float = 0.0
     kd_heading: float = 0.0
     max_speed: float = 0.5
-    max_turn: float = 1.5
+    max_turn: float = MAX_TURN_RAD_S
     ramp_fraction: float = 0.05
     brake_fraction: float = 0.2
     goal_tolerance: float = 0.02
     settle_tolerance: float = 0.003
-    pass_tolerance: float = 0.10
+    pass_tolerance: float = 0.25
     near_radius: float = 0.05
     turn_in_place_threshold: float = math.radians(TURN_DONE_DEG)
     turn_again_threshold: float = math.radians(TURN_AGAIN_DEG)
     arc_turn_limit: float = math.radians(ARC_TURN_LIMIT_DEG)
+    near_wall_arc_limit: float = math.radians(NEAR_WALL_ARC_LIMIT_DEG)
+    arc_horizon: float = ARC_HORIZON_S
     i_clamp_fraction: float = 1.0
     brake_decel: float | None = None
     slow_speed: float = SLOW_SPEED_M_S
@@ -235,8 +248,9 @@ def _tight_enough(v: float, omega: float, geo: _Geometry,
 class PositionRegulator:
     """Drives towards one target point at a time; ``step`` once per control period."""
 
-    def __init__(self, config: RegulatorConfig = RegulatorConfig()) -> None:
+    def __init__(self, config: RegulatorConfig = RegulatorConfig(), surroundings: Surroundings | None = None) -> None:
         self.config = config
+        self.surroundings = surroundings
         c = config
         self.distance_pid = Pid(c.kp_distance, c.ki_distance, c.kd_distance, c.max_speed,
                                 c.i_clamp_fraction)
@@ -260,14 +274,16 @@ class PositionRegulator:
     # ---- one control step ----
 
     def step(self, pose: Pose, target_xy: tuple[float, float] | Sequence[float],
-             dt: float, final: bool, clearance: float | None = None) -> tuple[float, float]:
+             dt: float, final: bool, clearance: float | None = None,
+             forward_blocked: bool = False) -> tuple[float, float]:
         """(v m/s, omega rad/s) towards ``target_xy`` from the estimate ``pose``.
 
         ``final`` marks the goal: the robot stops within ``goal_tolerance`` of it, and
         creeps rather than turns inside ``near_radius``. A non-final target is driven
         through at speed. ``dt`` (s, > 0) feeds the integral and derivative terms only;
         the ramp counts control steps, as the seed's does. ``clearance`` (metres to the
-        nearest obstacle, None if unknown) caps the speed (``clearance_cap``).
+        nearest obstacle, None if unknown) caps the speed (``clearance_cap``);
+        ``forward_blocked`` (something is in the way ahead) allows no forward motion.
         """
         if not (math.isfinite(dt) and dt > 0.0):
             raise ValueError(f"dt must be positive and finite, got {dt!r}")
@@ -294,23 +310,29 @@ class PositionRegulator:
             if c.mode == "separate":
                 v, omega = self._separate(geo, dt)
             else:
-                v, omega = self._arc(geo, dt)
+                v, omega = self._arc(pose, geo, dt)
             if self._circling_needed(geo, c.goal_tolerance if final else c.pass_tolerance):
                 v, omega = _tight_enough(v, omega, geo, c.max_turn)
         if final and c.brake_decel is not None:
             cap = math.sqrt(2.0 * c.brake_decel * geo.distance)
             v = max(-cap, min(cap, v))
         cap = clearance_cap(c, clearance)
-        return self._ramp(max(-cap, min(cap, v)), omega)
+        return self._ramp(max(-cap, min(0.0 if forward_blocked else cap, v)), omega)
 
     def _arrived(self, geo: _Geometry) -> bool:
-        """Inside ``goal_tolerance``, keep closing in until within ``settle_tolerance`` or no
-        longer getting closer (the closest point along the line driven): the competition
-        scores how close the robot stops, so stopping at the tolerance's edge wastes it."""
+        """Inside ``goal_tolerance``, keep closing in until within ``settle_tolerance``, until
+        driving on along the line could gain less than that (the goal abeam, behind, or only
+        off to the side), or once the law itself stops pushing: the competition scores how
+        close the robot stops, so stopping at the tolerance's edge wastes it. The closing
+        speed is the command's, not the poses': the localiser's millimetre corrections
+        between scans made a measured speed flicker below zero anywhere inside the tolerance."""
         c = self.config
         if geo.distance >= c.goal_tolerance:
             return False
-        return geo.distance < c.settle_tolerance or geo.closing_speed <= 0.0
+        if geo.distance < c.settle_tolerance or abs(self.v) < STILL_SPEED_M_S:
+            return True
+        ahead = geo.distance * math.cos(geo.heading_error) * math.copysign(1.0, self.v)
+        return ahead < c.settle_tolerance  # what driving on along this line could still gain
 
     # ---- laws ----
 
@@ -353,14 +375,21 @@ class PositionRegulator:
         omega = self.heading_pid.step(heading_error, -geo.turn_rate, dt)
         return 0.0 if omega * heading_error < 0.0 else omega
 
-    def _arc(self, geo: _Geometry, dt: float) -> tuple[float, float]:
+    def _arc(self, pose: Pose, geo: _Geometry, dt: float) -> tuple[float, float]:
         """v and omega together, v scaled by cos(heading error); beyond ``arc_turn_limit`` it
         turns in place first: a wide arc towards a target far off the heading would leave the
-        straight line the planner checked for obstacles."""
-        if abs(geo.heading_error) > self.config.arc_turn_limit:
-            return 0.0, self._turn(geo.heading_error, geo, dt)
-        scale = max(0.0, math.cos(geo.heading_error))
-        return self._speed(geo.distance, geo, dt) * scale, self._turn(geo.heading_error, geo, dt)
+        straight line the planner checked for obstacles. Beyond ``near_wall_arc_limit`` it
+        arcs only where the surroundings say the robot fits along the arc."""
+        c = self.config
+        error = abs(geo.heading_error)
+        omega = self._turn(geo.heading_error, geo, dt)
+        if error > c.arc_turn_limit:
+            return 0.0, omega
+        v = self._speed(geo.distance, geo, dt) * max(0.0, math.cos(geo.heading_error))
+        if error > c.near_wall_arc_limit and self.surroundings is not None \
+                and not self.surroundings.arc_fits(pose, v, omega, c.arc_horizon):
+            return 0.0, omega
+        return v, omega
 
     def _separate(self, geo: _Geometry, dt: float) -> tuple[float, float]:
         """Turn in place until the heading error is small, then drive while correcting."""
@@ -416,12 +445,29 @@ class Command:
     distance_to_goal: float  # straight-line distance from the estimate to the last waypoint
 
 
+class Surroundings(Protocol):
+    """What the follower may ask of the map round the robot (a planner's cost field)."""
+
+    def fits(self, a: tuple[float, float], b: tuple[float, float]) -> bool:
+        """Whether the robot fits all along the straight line a-b."""
+        ...
+
+    def arc_fits(self, pose: Pose, v: float, omega: float, horizon_s: float) -> bool:
+        """Whether the robot fits all along the arc (v, omega) from ``pose`` for ``horizon_s``."""
+        ...
+
+
 class WaypointFollower:
     """Drives through waypoints: passes each intermediate one within ``pass_tolerance``
-    without stopping, and stops for good within ``goal_tolerance`` of the last."""
+    without stopping, and stops for good within ``goal_tolerance`` of the last.
+
+    Passing a waypoint early cuts the corner it marks; a smoothed path's corners hug the
+    obstacles, so with ``surroundings`` the next waypoint is taken early only when the robot
+    fits along the line to it, and else from ``TIGHT_PASS_M`` of the waypoint on; the
+    regulator asks them before it starts a wide arc."""
 
     def __init__(self, waypoints: Sequence[Sequence[float]] | np.ndarray,
-                 config: RegulatorConfig = RegulatorConfig()) -> None:
+                 config: RegulatorConfig = RegulatorConfig(), surroundings: Surroundings | None = None) -> None:
         points = np.array(waypoints, dtype=float)
         if points.ndim != 2 or points.shape[1] != 2 or points.shape[0] == 0:
             raise ValueError("waypoints must be a non-empty sequence of (x, y) points")
@@ -433,9 +479,10 @@ class WaypointFollower:
         # _after[i]: the path's length from waypoint i to the last one
         self._after = np.concatenate([np.cumsum(legs[::-1])[::-1], [0.0]])
         self.config = config
-        self.regulator = PositionRegulator(config)
+        self.regulator = PositionRegulator(config, surroundings)
         self._index = 0
         self._done = False
+        self._surroundings = surroundings
 
     @property
     def index(self) -> int:
@@ -461,19 +508,29 @@ class WaypointFollower:
         x, y = self.waypoints[index]
         return math.hypot(x - pose.x, y - pose.y)
 
-    def step(self, pose: Pose, dt: float, clearance: float | None = None) -> Command:
+    def step(self, pose: Pose, dt: float, clearance: float | None = None, forward_blocked: bool = False) -> Command:
         """One control step from the pose estimate; (0, 0) and ``done`` once arrived.
-        ``clearance`` (metres to the nearest obstacle) caps the speed, see ``clearance_cap``."""
+        ``clearance`` and ``forward_blocked`` go to the regulator (``PositionRegulator.step``)."""
         last = len(self.waypoints) - 1
         goal_distance = self._distance_to(pose, last)
         if not self._done:
-            tolerance = self.config.pass_tolerance
-            while self._index < last and self._distance_to(pose, self._index) < tolerance:
+            while self._index < last and self._may_pass(pose):
                 self._index += 1
             target = self.waypoints[self._index]
-            v, omega = self.regulator.step(pose, (target[0], target[1]), dt, self._index == last, clearance)
+            v, omega = self.regulator.step(pose, (target[0], target[1]), dt, self._index == last, clearance,
+                                           forward_blocked)
             if not (self._index == last and self.regulator.arrived):
                 return Command(v, omega, False, self._index, goal_distance)
             self._done = True
             self.regulator.reset()
         return Command(0.0, 0.0, True, last, goal_distance)
+
+    def _may_pass(self, pose: Pose) -> bool:
+        """Whether the current (intermediate) waypoint counts as passed at ``pose``."""
+        distance = self._distance_to(pose, self._index)
+        if distance >= self.config.pass_tolerance:
+            return False
+        if self._surroundings is None or distance < TIGHT_PASS_M:
+            return True
+        x, y = self.waypoints[self._index + 1]
+        return self._surroundings.fits((pose.x, pose.y), (float(x), float(y)))

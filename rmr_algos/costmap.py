@@ -20,8 +20,9 @@ import numpy as np
 
 from rmr_algos.grid import OccupancyGrid
 from rmr_algos.inflation import LETHAL_RADIUS_M, decaying_cost, distance_field, lethal_mask
+from rmr_algos.odometry import Pose
 
-__all__ = ["CostParams", "CostField", "cost_field", "FACTOR_QUANTUM", "INFLATION_RADIUS_M",
+__all__ = ["CostParams", "CostField", "RobotInField", "cost_field", "FACTOR_QUANTUM", "INFLATION_RADIUS_M",
            "COST_SCALING", "COST_WEIGHT"]
 
 # Nav2's inflation layer (inflation_radius, cost_scaling_factor) and Smac's
@@ -32,6 +33,8 @@ COST_WEIGHT = 1.0  # a step beside the lethal band costs two free steps (Smac's 
 # A* runs on integers: the factor in units of 1/64 (1.6 %), so a straight free step is 128.
 FACTOR_QUANTUM = 64
 _CACHE_SIZE = 4
+ARC_CHORD_RAD = 0.2  # an arc is checked as chords of at most this much turn
+FIT_MARGIN_M = 0.01  # what ``fits`` keeps beyond the robot's radius: the map's and the pose's error
 
 
 @dataclass(frozen=True)
@@ -84,6 +87,23 @@ class CostField:
             return math.inf
         return float(self.distance_m[r, c])
 
+    def fits(self, a: tuple[float, float], b: tuple[float, float], radius: float, face_slack: bool = True) -> bool:
+        """Whether a disc of ``radius`` keeps ``FIT_MARGIN_M`` from every obstacle of this
+        field all along the segment a-b, sampled every half cell. A cell's distance is to
+        the obstacle cell's centre, and the face may lie up to half a cell nearer: with
+        ``face_slack`` that half cell is taken off (certain, for shortcuts and arcs); without
+        it the check trusts the centres (for a goal's last approach, which the lidar's watch
+        on the way ahead guards). Off the grid the field knows no obstacle."""
+        length = math.hypot(b[0] - a[0], b[1] - a[1])
+        if not math.isfinite(length):
+            return False
+        k = np.linspace(0.0, 1.0, max(2, math.ceil(2.0 * length / self.resolution) + 1))
+        rows = np.floor((a[1] + (b[1] - a[1]) * k - self.origin_y) / self.resolution).astype(np.int64)
+        cols = np.floor((a[0] + (b[0] - a[0]) * k - self.origin_x) / self.resolution).astype(np.int64)
+        inside = (rows >= 0) & (rows < self.shape[0]) & (cols >= 0) & (cols < self.shape[1])
+        need = radius + FIT_MARGIN_M + (self.resolution / 2.0 if face_slack else 0.0)
+        return bool((self.distance_m[rows[inside], cols[inside]] >= need).all())
+
 
 def build_cost_field(grid: OccupancyGrid, params: CostParams) -> CostField:
     """The cost field of ``grid`` now (uncached; see ``cost_field``)."""
@@ -102,6 +122,32 @@ def build_cost_field(grid: OccupancyGrid, params: CostParams) -> CostField:
     step_range = (int(free.min()), int(free.max())) if free.size else (FACTOR_QUANTUM, FACTOR_QUANTUM)
     return CostField(distance, lethal, factor, steps.reshape(-1), step_range, grid.resolution,
                      grid.origin_x, grid.origin_y, params)
+
+
+@dataclass(frozen=True)
+class RobotInField:
+    """The robot's disc in a cost field: the ``Surroundings`` a waypoint follower asks."""
+
+    field: CostField
+    radius: float
+
+    def fits(self, a: tuple[float, float], b: tuple[float, float]) -> bool:
+        return self.field.fits(a, b, self.radius)
+
+    def arc_fits(self, pose: Pose, v: float, omega: float, horizon_s: float) -> bool:
+        """The arc (v, omega) from ``pose`` for ``horizon_s``, as chords of at most half a
+        cell, each of which must fit."""
+        x, y, theta = pose.x, pose.y, pose.theta
+        steps = max(1, math.ceil(2.0 * abs(v) * horizon_s / self.field.resolution),
+                    math.ceil(abs(omega) * horizon_s / ARC_CHORD_RAD))
+        dt = horizon_s / steps
+        for _ in range(steps):
+            theta_mid = theta + 0.5 * omega * dt
+            nx, ny = x + v * dt * math.cos(theta_mid), y + v * dt * math.sin(theta_mid)
+            if not self.fits((x, y), (nx, ny)):
+                return False
+            x, y, theta = nx, ny, theta + omega * dt
+        return True
 
 
 _cache: OrderedDict[tuple[object, ...], CostField] = OrderedDict()

@@ -87,6 +87,11 @@ class LocaliserConfig:
       off that it slid into a wrong minimum). In the arena a right match has 92-99 % of
       its noisy hits within 5 cm (84 % with a 60 cm box missing from the map); the wrong
       minima reached from guesses 0.5-1 m off had at most 54 %, so 60 % splits them.
+    - ``tracking_inlier_fraction`` / ``tracking_prior_m``: while tracking (the guess is
+      known to within ``tracking_prior_m``, so no wrong minimum half a metre away is in
+      reach) the fraction may be this low instead. A long wall the map lacks, beside the
+      robot, took half of the hits: at 60 % every match was refused for 20 s and the
+      odometry drifted 7.8 cm along it; at 35 % it stayed within 1.2 cm.
     - ``max_correction_m`` / ``max_correction_rad``: a match further than this from the
       guess is rejected; odometry cannot drift 30 cm or 10 deg between two scans.
     - ``max_hits``: a scan with more valid hits is thinned evenly to this many (half the
@@ -118,6 +123,8 @@ class LocaliserConfig:
     iterations: int = 10
     inlier_distance: float = 0.05
     min_inlier_fraction: float = 0.6
+    tracking_inlier_fraction: float = 0.35
+    tracking_prior_m: float = 0.1
     max_correction_m: float = 0.3
     max_correction_rad: float = math.radians(10.0)
     min_valid_hits: int = 30
@@ -138,8 +145,8 @@ class LocaliserConfig:
             raise ValueError("range_sigma_fraction, drift_fraction and matched_m must be >= 0")
         if self.iterations < 1 or self.coarse_iterations < 0 or self.min_valid_hits < 3:
             raise ValueError("need iterations >= 1, coarse_iterations >= 0, min_valid_hits >= 3")
-        if not 0.0 <= self.min_inlier_fraction <= 1.0:
-            raise ValueError("min_inlier_fraction is a fraction in [0, 1]")
+        if not 0.0 <= self.tracking_inlier_fraction <= self.min_inlier_fraction <= 1.0:
+            raise ValueError("need 0 <= tracking_inlier_fraction <= min_inlier_fraction <= 1")
         if not 0.0 < self.blend_gain <= 1.0:
             raise ValueError("blend_gain must be in (0, 1]")
 
@@ -189,6 +196,12 @@ def hit_gate(px: np.ndarray, py: np.ndarray, field: LikelihoodField,
     sigma = config.range_sigma_m + config.range_sigma_fraction * np.hypot(px, py)
     gate: np.ndarray = config.gate_sigmas * sigma + field.resolution / 2.0
     return gate
+
+
+def _inlier_floor(config: LocaliserConfig, prior_m: float | None) -> float:
+    """The inlier fraction a match needs: lower while tracking (see ``LocaliserConfig``)."""
+    tracking = prior_m is not None and prior_m <= config.tracking_prior_m
+    return config.tracking_inlier_fraction if tracking else config.min_inlier_fraction
 
 
 def match(field: LikelihoodField, pose_guess: Pose, angles: np.ndarray, ranges: np.ndarray,
@@ -261,7 +274,7 @@ def match(field: LikelihoodField, pose_guess: Pose, angles: np.ndarray, ranges: 
     turned = abs(wrap_angle(th - pose_guess.theta))
     if degenerate:
         reason = REASON_DEGENERATE
-    elif inliers < config.min_inlier_fraction * n:
+    elif inliers < _inlier_floor(config, prior_m) * n:
         reason = REASON_FEW_INLIERS
     elif moved > config.max_correction_m or turned > config.max_correction_rad:
         reason = REASON_LARGE_CORRECTION

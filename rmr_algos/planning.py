@@ -89,7 +89,7 @@ class PlanResult:
     """A plan in world coordinates, with what a caller or the CLI's JSON needs."""
 
     reached: bool
-    waypoints: tuple[tuple[float, float], ...]  # first = start (snapped), last = goal
+    waypoints: tuple[tuple[float, float], ...]  # first = start (snapped), last = goal (see approach)
     length_m: float
     plan_ms: float  # search (and smoothing) time, without the cost field
     grid_shape: tuple[int, int]
@@ -101,6 +101,7 @@ class PlanResult:
     numbers: np.ndarray | None = None  # the flood fill's number grid (floodfill only)
     cost_m: float = 0.0  # the waypoints' length weighted by the traversal factor (metres at factor 1)
     field: CostField | None = None  # the cost field planned on: the follower's clearance comes from it
+    approach: bool = False  # the last segment runs inside the safety margin to a goal the robot fits at
 
     @classmethod
     def failed_on(cls, grid: OccupancyGrid, config: PlanConfig, failure: PlanFailure, reason: str) -> PlanResult:
@@ -196,9 +197,16 @@ def plan(
     xs = grid.origin_x + kept[1:-1, 1] * grid.resolution
     ys = grid.origin_y + kept[1:-1, 0] * grid.resolution
     waypoints = (start_point, *zip(xs.tolist(), ys.tolist(), strict=True), goal_point)
-    return PlanResult(True, waypoints, length * grid.resolution, (time.perf_counter() - t0) * _MS_PER_S, grid.shape,
+    length_m = length * grid.resolution
+    approach = goal_point != (gx, gy) and field.fits(goal_point, (gx, gy), config.robot_radius, face_slack=False)
+    if approach:
+        # The goal is inside the safety margin but the robot fits there (a goal 25 cm from a
+        # wall, say): the last few cm are driven as one straight segment, not given up.
+        waypoints = (*waypoints, (gx, gy))
+        length_m += math.hypot(gx - goal_point[0], gy - goal_point[1])
+    return PlanResult(True, waypoints, length_m, (time.perf_counter() - t0) * _MS_PER_S, grid.shape,
                       grid.resolution, config.planner, cells=cells, numbers=numbers,
-                      cost_m=cost * grid.resolution, field=field)
+                      cost_m=cost * grid.resolution, field=field, approach=approach)
 
 
 def nearest_free(

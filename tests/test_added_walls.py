@@ -10,7 +10,6 @@ radiator fills 150 deg of the view and looks like the wall moved 7.5 cm.
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -23,7 +22,6 @@ from rmr_algos.likelihood_field import LikelihoodField, signed_distance
 from rmr_algos.localisation import MapLocaliser
 from rmr_algos.mapio import parse_polygon_world, read_text_file
 from rmr_algos.mapping import Mapper
-from rmr_algos.planning import PlanConfig
 from rmr_algos.transform import Pose
 from rmr_tui.brain.config import BrainConfig
 from rmr_tui.brain.known_map import load_known_map
@@ -139,9 +137,8 @@ def run_to_the_radiator(start: Pose, goal: tuple[float, float], seed: int) -> tu
     """A whole run on the simulator, default noise: (true distance to the goal, distance
     from the estimate to the truth) at the stop."""
     # The goal is 20 cm from the radiator, inside the planner's lethal band (the robot's
-    # 17.5 cm plus a safety), which would move the goal: this is about localisation, so the
-    # planner keeps only the robot's radius.
-    config = replace(BrainConfig(), planning=PlanConfig(margin=0.0))
+    # 17.5 cm plus a safety): the plan ends with a straight approach where the robot fits.
+    config = BrainConfig()
     report = run_simulated(RunPlan(goals=(goal,), start=start, map_path=INCOMPLETE, world_path=WORLD,
                                    noise="default", seed=seed, timeout_s=60.0), config)
     assert report.reached and report.collisions == 0, report.reason

@@ -169,9 +169,9 @@ def test_a_pocket_is_left_by_following_its_boundary_until_d_reach_beats_d_follow
     check_reached(run)
     log = run.bug.transitions
     assert log[0].to_state is S.FOLLOW_WALL and "no endpoint nearer" in log[0].reason
-    leave = [i for i, tr in enumerate(log) if tr.to_state is S.LEAVE_WALL]
-    assert leave and "nearer than d_followed" in log[leave[-1]].reason
-    out = run.poses_at_transitions[leave[-1]]
+    leave = [i for i, tr in enumerate(log) if tr.from_state is S.FOLLOW_WALL and tr.to_state is S.LEAVE_WALL]
+    assert leave and all("nearer than d_followed" in log[i].reason for i in leave)
+    out = run.poses_at_transitions[leave[0]]
     assert not (1.5 < out.x < 4.0 and 1.0 < out.y < 3.0), "left the boundary still inside the U"
 
 
@@ -201,7 +201,7 @@ def test_an_enclosed_goal_fails_after_going_round_the_boundary_twice(name: str) 
 
 
 def test_a_passage_narrower_than_twice_the_wall_distance_is_taken_on_the_second_lap() -> None:
-    """A room whose only door is 0.55 m wide (the body is 0.35 m), the goal just beyond its
+    """A room whose only door is 0.50 m wide (the body is 0.35 m), the goal just beyond its
     wall: the first lap at 0.30 m from the wall takes the door for wall and comes round; the
     second, at 0.25 m, goes out through it."""
     run = run_case("narrow-door")
@@ -224,7 +224,7 @@ def test_noisy_sensors_and_odometry_still_reach_the_goal(name: str, seed: int) -
     check_reached(run)
 
 
-@pytest.mark.parametrize("name", ["long-walls", "closed-room"])
+@pytest.mark.parametrize("name", ["wall", "l-room", "closed-room"])
 def test_the_course_simulator_277_rays_at_5_hz_to_5_m(name: str) -> None:
     run = run_case(name, persona="course", noise="default")
     assert run.min_clearance > 0.0  # the course reports no bumpers: the truth says

@@ -30,7 +30,7 @@ from rmr_algos.bug_scan import (
     to_world,
     zone_block_distance,
 )
-from rmr_algos.bug_view import read_scan
+from rmr_algos.bug_view import hit_steps, read_scan
 from rmr_algos.odometry import Pose
 
 DT = 0.02
@@ -261,23 +261,31 @@ def test_the_wall_law_holds_the_set_distance(side: int) -> None:
     assert -side * omega > 0.5  # an inside corner: turn away from the wall
 
 
-def test_another_boundary_ahead_is_passed_not_followed() -> None:
-    followed = np.array([[-0.3, 0.30]])  # the end of the wall followed, behind on the left
-    across = np.array([[0.4, -0.01], [0.4, -0.05]])  # the next wall, ahead across a passage
-    hits = np.vstack((followed, across))
-    labels = np.array([0, 1, 1])
-    view = nearest_on_side(hits, LEFT, CONFIG.front_half_angle, labels, 0, 0.25)
-    assert view is not None and view.hit == 0
-    assert nearest_on_side(hits, LEFT, CONFIG.front_half_angle).hit != 0  # without labels it would
+def test_another_wall_across_a_passage_is_passed_not_followed() -> None:
+    """Round the end of the wall followed (on the left, behind), the next wall ahead across a
+    passage wider than the body takes over only when very near; one joined to it does."""
+    followed = np.array([[-0.3, 0.30], [-0.35, 0.30]])  # the end of the wall followed
+    across = np.array([[0.4, -0.05], [0.4, -0.01]])  # ahead, angle-sorted after the end
+    hits = np.vstack((across, followed))  # scan order: counter-clockwise from -180 deg
+    order = np.argsort(np.arctan2(hits[:, 1], hits[:, 0]))
+    hits = hits[order]
+    wide = hit_steps(hits, np.arange(4), 360)  # ... 0.76 m from the end to the next wall
+    end = int(np.nonzero(np.isclose(hits[:, 0], -0.3))[0][0])
+    view = nearest_on_side(hits, LEFT, CONFIG.front_half_angle, wide, end, 0.25, 0.41)
+    assert view is not None and view.hit == end
+    assert nearest_on_side(hits, LEFT, CONFIG.front_half_angle).hit != end  # without, it would
+    joined = np.full(4, 0.01)  # an inside corner: the wall ahead is joined to the one followed
+    assert nearest_on_side(hits, LEFT, CONFIG.front_half_angle, joined, end, 0.25, 0.41).hit != end
 
 
 def test_the_speed_limit_stops_the_body_short_of_a_wall() -> None:
     wall = np.column_stack((np.full(41, 1.0), np.linspace(-1.0, 1.0, 41)))
-    free = arc_free_length(wall, 0.5, 0.0, CONFIG.stop_radius)
+    free, blocker = arc_free_length(wall, 0.5, 0.0, CONFIG.stop_radius)
     assert 1.0 - CONFIG.stop_radius - 0.05 <= free <= 1.0 - CONFIG.stop_radius
-    assert arc_free_length(wall, 0.5, 2.0, CONFIG.stop_radius) > free  # turning away frees it
+    assert abs(wall[blocker, 1]) < 0.1  # the wall straight ahead ends it
+    assert arc_free_length(wall, 0.5, 2.0, CONFIG.stop_radius).free > free  # turning away frees it
     close = np.column_stack((np.full(41, 0.2), np.linspace(-1.0, 1.0, 41)))  # too near already
-    assert arc_free_length(-close, 0.5, 0.0, CONFIG.stop_radius) == 1.0  # moving away is free
+    assert arc_free_length(-close, 0.5, 0.0, CONFIG.stop_radius) == (1.0, -1)  # moving away is free
 
 
 # ---- loop closure ----

@@ -522,14 +522,14 @@ def test_remaining_length_follows_the_path_not_the_straight_line() -> None:
 
 
 def test_the_speed_cap_rises_linearly_with_the_clearance() -> None:
-    cfg = RegulatorConfig()  # 0.2 m/s at the lethal radius 0.205 m, 0.5 m/s from 0.30 m on
+    cfg = RegulatorConfig()  # 0.3 m/s at the lethal radius 0.205 m, 0.5 m/s from 0.30 m on
     assert clearance_cap(cfg, None) == cfg.max_speed
     assert clearance_cap(cfg, math.inf) == cfg.max_speed and clearance_cap(cfg, math.nan) == cfg.max_speed
     assert clearance_cap(cfg, 0.0) == cfg.slow_speed == clearance_cap(cfg, cfg.slow_clearance)
     assert clearance_cap(cfg, cfg.full_speed_clearance) == cfg.max_speed == clearance_cap(cfg, 2.0)
     middle = (cfg.slow_clearance + cfg.full_speed_clearance) / 2
     assert clearance_cap(cfg, middle) == pytest.approx((cfg.slow_speed + cfg.max_speed) / 2)
-    assert clearance_cap(cfg, 0.275) == pytest.approx(0.42, abs=0.01)  # the middle of a 0.55 m passage
+    assert clearance_cap(cfg, 0.275) == pytest.approx(0.45, abs=0.01)  # the middle of a 0.55 m passage
     slow_robot = RegulatorConfig(max_speed=0.15)
     assert clearance_cap(slow_robot, 0.0) == clearance_cap(slow_robot, 1.0) == 0.15
 

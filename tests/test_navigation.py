@@ -38,12 +38,14 @@ def test_an_obstacle_missing_from_the_map_is_seen_and_planned_round() -> None:
     assert report.error_m < 0.02
 
 
-def test_without_replanning_the_same_run_hits_the_box() -> None:
-    """The control experiment: it is the replanning that avoids the box."""
+def test_without_replanning_the_same_run_stops_short_of_the_box() -> None:
+    """The control experiment: it is the replanning that goes round the box at speed; without
+    it the lidar's watch on the strip ahead (rmr_algos.collision) stops the robot before the
+    box, and only the recovery's back-off and fresh plan get it round."""
     from dataclasses import replace
 
     report = go(Pose(5.5, 0.5, math.pi / 2), (0.7, 6.5), config=replace(BrainConfig(), replan=False))
-    assert not report.reached and report.collisions >= 1
+    assert report.collisions == 0 and report.states.get("back off", 0.0) > 0.0, report
 
 
 def test_with_no_way_through_on_the_map_the_bug_finds_the_door() -> None:

@@ -15,12 +15,15 @@ from __future__ import annotations
 
 import math
 from collections import defaultdict
+from dataclasses import replace
 from typing import Literal, Protocol
 
 import numpy as np
 
 from rmr_algos.bug import BugConfig, TangentBug
+from rmr_algos.collision import StripWatch
 from rmr_algos.control import RegulatorConfig, WaypointFollower
+from rmr_algos.costmap import FIT_MARGIN_M, RobotInField
 from rmr_algos.grid import OccupancyGrid
 from rmr_algos.odometry import Pose
 from rmr_algos.planning import MAP_MAY_BE_WRONG, PlanConfig, PlanResult, path_clear
@@ -170,6 +173,8 @@ class Navigation:
         self._fallback: BugNavigation | None = None
         self._back_off_until: float | None = None
         self._progress = ProgressWatch(recovery)
+        self._strip = StripWatch(self.bug_config.lidar, plan_config.robot_radius)  # hits ahead, map or not
+        self._was_blocked = False
         self._clock = _StateClock()
         self._bug_seconds: dict[str, float] = {}  # the bug states of fallbacks that ended
         self._scans = 0
@@ -232,7 +237,9 @@ class Navigation:
         self._progress.reset()
         if result.reached:
             self.ever_planned = True
-            self._follower = WaypointFollower(result.waypoints, self.regulator)
+            field = result.field
+            room = None if field is None else RobotInField(field, self.plan_config.robot_radius)
+            self._follower = WaypointFollower(result.waypoints, self.regulator, room)
             return
         self._follower = None
         if self.recovery.fallback_to_bug and result.failure in MAP_MAY_BE_WRONG:
@@ -242,6 +249,7 @@ class Navigation:
 
     def on_scan(self, grid: OccupancyGrid, pose: Pose, scan: Scan) -> None:
         """After a mapped scan: plan again if the rest of the path is no longer clear."""
+        self._strip.see(pose, scan.angles, scan.ranges, scan.valid)
         if self._fallback is not None:
             self._fallback.on_scan(grid, pose, scan)
             return
@@ -251,11 +259,23 @@ class Navigation:
         self._scans += 1
         if self._scans % self.recovery.check_every_scans:
             return
-        ahead = np.vstack([[pose.x, pose.y], follower.remaining()])
-        if len(ahead) > 1 and not path_clear(grid, ahead, self.plan_config, self.recovery.blind_m,
-                                             self.recovery.lookahead_m):
+        if not self._ahead_clear(grid, np.vstack([[pose.x, pose.y], follower.remaining()])):
             self.replans += 1
             self.plan_leg(grid, pose)
+
+    def _ahead_clear(self, grid: OccupancyGrid, ahead: np.ndarray) -> bool:
+        """Whether the rest of the path keeps the lethal clearance on the map as it is now;
+        a last approach inside the margin (``PlanResult.approach``) need only keep the
+        robot's radius and a centimetre."""
+        blind, lookahead = self.recovery.blind_m, self.recovery.lookahead_m
+        if self.last_plan is None or not self.last_plan.approach:
+            return path_clear(grid, ahead, self.plan_config, blind, lookahead)
+        fits = replace(self.plan_config, margin=FIT_MARGIN_M)
+        before = ahead[:-1]
+        if len(before) > 1 and not path_clear(grid, before, self.plan_config, blind, lookahead):
+            return False
+        skipped = blind - float(np.hypot(*np.diff(before, axis=0).T).sum()) if len(before) > 1 else blind
+        return path_clear(grid, ahead[-2:], fits, max(0.0, skipped), lookahead)
 
     # ---- control ----
 
@@ -277,7 +297,15 @@ class Navigation:
             return self._start_back_off(t, self._pending_back_off)
         if self._progress.stuck(self._remaining_m(pose), t):
             return self._start_back_off(t)
-        command = self._follower.step(pose, dt, self._clearance(pose))
+        regulator = self._follower.regulator
+        blocked = self._strip.blocked(pose, regulator.v, regulator.omega, self._follower.remaining_length(pose))
+        if blocked and not self._was_blocked and self.replan_enabled and not self.planning:
+            self.replans += 1  # what blocks may be in the map by now; if not, the robot waits
+            self.plan_leg(grid, pose)
+        self._was_blocked = blocked
+        if self._follower is None:
+            return 0.0, 0.0
+        command = self._follower.step(pose, dt, self._clearance(pose), blocked)
         if not command.done:
             return command.v, command.omega
         self._leg_done(t)
