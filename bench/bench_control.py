@@ -19,8 +19,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from rmr_algos.control import RegulatorConfig, WaypointFollower  # noqa: E402
+from rmr_algos.follower import WaypointFollower
 from rmr_algos.odometry import Pose  # noqa: E402
+from rmr_algos.regulator_config import RegulatorConfig  # noqa: E402
 from tests.test_control import DT, drive_simulator, goal_at, overshoot  # noqa: E402
 
 GOALS = [(2.0, 0.0), (2.0, 90.0), (2.0, 180.0), (1.0, -135.0), (0.5, 45.0), (0.2, 150.0),

@@ -1,84 +1,39 @@
-"""Going to a point: a PID position regulator and a waypoint follower on top of it.
+"""Going to a point: a PID position regulator.
 
 The regulator turns a pose estimate and a target point into a body velocity (v, omega):
 P, PI or PID on the distance (-> v) and on the heading error (-> omega), either turning in
 place first ("separate", as the course seed does) or driving an arc ("arc"), with the seed's
 speed ramp. Near a final goal it stops turning and creeps straight (forwards or backwards),
-so a goal a few millimetres off-axis never starts a turn-in-place dance.
+so a goal a few millimetres off-axis never starts a turn-in-place dance. Pure and
+step-based: one ``step`` per control period, no clock, no I/O.
 
-The follower walks a list of waypoints: it passes intermediate ones within a loose tolerance
-without stopping and stops within a tight one at the last. Both are pure and step-based:
-one ``step`` per control period, no clock, no I/O.
-
-Both take an optional clearance (metres from the robot's centre to the nearest obstacle,
-from the planner's distance field) and cap the speed where it is small: a narrow passage is
-driven slowly, where a tracking error costs a bump.
+It takes an optional clearance (metres from the robot's centre to the nearest obstacle, from
+the planner's distance field) and caps the speed where it is small (``clearance_cap``), and
+optional ``Surroundings`` it asks before a wide arc. Its settings are in
+``rmr_algos.regulator_config``; the waypoint follower on top of it is ``rmr_algos.follower``.
 """
-
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
-from typing import Literal, NamedTuple, Protocol
-
-import numpy as np
+from typing import NamedTuple, Protocol
 
 from rmr_algos.geometry import wrap_angle
-from rmr_algos.inflation import LETHAL_RADIUS_M
-from rmr_algos.kinematics import MAX_ANGULAR_SPEED_RAD_S, MAX_LINEAR_SPEED_M_S
 from rmr_algos.odometry import Pose
+from rmr_algos.regulator_config import (
+    CIRCLE_ENGAGE,
+    CIRCLE_RELEASE,
+    NEAR_LATERAL_START,
+    NEAR_LATERAL_STOP,
+    STILL_SPEED_M_S,
+    TINY_DISTANCE_M,
+    RegulatorConfig,
+    RegulatorMode,
+    clearance_cap,
+)
 
-__all__ = [
-    "RegulatorMode",
-    "RegulatorConfig",
-    "Pid",
-    "PositionRegulator",
-    "Command",
-    "WaypointFollower",
-    "ramp_toward",
-    "clearance_cap",
-]
-
-RegulatorMode = Literal["separate", "arc"]
-REGULATOR_MODES: tuple[str, ...] = ("separate", "arc")
-
-# Seed gains: 6 (m/s per m) on distance, 2 (rad/s per rad) on heading.
-SEED_KP_DISTANCE = 6.0
-SEED_KP_HEADING = 2.0
-# Hysteresis of the "separate" mode: start driving below 10 deg, turn again above 30 deg.
-TURN_DONE_DEG = 10.0
-TURN_AGAIN_DEG = 30.0
-# "arc": with the target further off the heading than this, turn in place first.
-ARC_TURN_LIMIT_DEG = 60.0
-# Between ARC_TURN_LIMIT and NEAR_WALL_ARC_LIMIT off the target's bearing an arc starts only
-# if the robot fits along its first ARC_HORIZON_S (``Surroundings.arc_fits``): a wide arc
-# first runs on along the heading, off the line the planner checked (seen: 11 cm for 60 deg
-# at 0.5 m/s, from a start 41 cm from a wall and facing it, into the wall in 1.4 s). Below
-# 20 deg the sweep is a few cm. The horizon is the time to turn 60 deg at half the top rate.
-NEAR_WALL_ARC_LIMIT_DEG = 20.0
-ARC_HORIZON_S = 1.0
-# Near a final goal: stop turning once the goal lies within this fraction of the goal
-# tolerance of the heading line; start turning again only past the larger fraction.
-NEAR_LATERAL_STOP = 0.5
-NEAR_LATERAL_START = 0.75
-# Hold the arc to the circle through the target once the heading line misses it by more than
-# this fraction of the tolerance (goal or pass); let go below CIRCLE_RELEASE of that.
-CIRCLE_ENGAGE = 0.5
-CIRCLE_RELEASE = 0.5
-TINY_DISTANCE_M = 1e-9  # below this there is no direction to the target
-TIGHT_PASS_M = 0.03  # a waypoint this near counts as passed even where the shortcut does not fit
-STILL_SPEED_M_S = 1e-3  # a commanded speed below this is the law no longer pushing
-# The clearance cap: SLOW_SPEED at the planner's lethal radius (the closest a plan comes to a
-# wall), rising linearly to full speed at FULL_SPEED_CLEARANCE. At 0.3 m/s the tightest arc
-# (v / max_turn) has a 16 cm radius against 26 cm at 0.5 m/s, and the ramp's brake stops in
-# 1 cm. A 0.60 m gap (the issue's box and wall: 12.5 cm a side) and anything wider is driven
-# at full speed, a 0.55 m passage (0.275 m) at 0.45 m/s. (0.2 m/s here cost 2 % of the time
-# on the tuning arenas and changed no outcome.)
-SLOW_SPEED_M_S = 0.3
-MAX_TURN_RAD_S = 1.9  # the Kobuki's gyro is specified to 110 deg/s (1.92 rad/s): no faster
-SLOW_CLEARANCE_M = LETHAL_RADIUS_M
-FULL_SPEED_CLEARANCE_M = 0.30
+__all__ = ["RegulatorMode", "RegulatorConfig", "Pid", "PositionRegulator", "Surroundings", "ramp_toward",
+           "clearance_cap"]
 
 
 def ramp_toward(current: float, target: float, up: float, down: float) -> float:
@@ -99,88 +54,16 @@ def ramp_toward(current: float, target: float, up: float, down: float) -> float:
     return math.copysign(min(abs(target), up), target)
 
 
-@dataclass(frozen=True)
-class RegulatorConfig:
-    """Gains, limits and tolerances of the position regulator (SI units, radians).
+class Surroundings(Protocol):
+    """What the follower may ask of the map round the robot (a planner's cost field)."""
 
-    ``ramp_fraction``/``brake_fraction`` are per control step, as a fraction of the limit
-    (``max_speed`` for v, ``max_turn`` for omega). ``i_clamp_fraction`` bounds the integral
-    term alone to that fraction of the output limit (anti-windup). ``brake_decel`` (m/s²), when
-    given, also caps v at sqrt(2 a d) near a final goal, for a caller that limits braking.
-    With a clearance given to ``step``, |v| is capped from ``slow_speed`` at ``slow_clearance``
-    to ``max_speed`` at ``full_speed_clearance`` (see ``clearance_cap``).
-    """
+    def fits(self, a: tuple[float, float], b: tuple[float, float]) -> bool:
+        """Whether the robot fits all along the straight line a-b."""
+        ...
 
-    mode: RegulatorMode = "arc"
-    kp_distance: float = SEED_KP_DISTANCE
-    ki_distance: float = 0.0
-    kd_distance: float = 0.0
-    kp_heading: float = SEED_KP_HEADING
-    ki_heading: float = 0.0
-    kd_heading: float = 0.0
-    max_speed: float = 0.5
-    max_turn: float = MAX_TURN_RAD_S
-    ramp_fraction: float = 0.05
-    brake_fraction: float = 0.2
-    goal_tolerance: float = 0.02
-    settle_tolerance: float = 0.003
-    pass_tolerance: float = 0.25
-    near_radius: float = 0.05
-    turn_in_place_threshold: float = math.radians(TURN_DONE_DEG)
-    turn_again_threshold: float = math.radians(TURN_AGAIN_DEG)
-    arc_turn_limit: float = math.radians(ARC_TURN_LIMIT_DEG)
-    near_wall_arc_limit: float = math.radians(NEAR_WALL_ARC_LIMIT_DEG)
-    arc_horizon: float = ARC_HORIZON_S
-    i_clamp_fraction: float = 1.0
-    brake_decel: float | None = None
-    slow_speed: float = SLOW_SPEED_M_S
-    slow_clearance: float = SLOW_CLEARANCE_M
-    full_speed_clearance: float = FULL_SPEED_CLEARANCE_M
-
-    def __post_init__(self) -> None:
-        if self.mode not in REGULATOR_MODES:
-            raise ValueError(f"mode must be one of {REGULATOR_MODES}, not {self.mode!r}")
-        gains = (self.kp_distance, self.ki_distance, self.kd_distance,
-                 self.kp_heading, self.ki_heading, self.kd_heading)
-        if not all(math.isfinite(g) and g >= 0.0 for g in gains):
-            raise ValueError("gains must be finite and non-negative")
-        if self.kp_distance <= 0.0 or self.kp_heading <= 0.0:
-            raise ValueError("the proportional gains must be positive")
-        if not 0.0 < self.max_speed <= MAX_LINEAR_SPEED_M_S:
-            raise ValueError(f"max_speed must be in (0, {MAX_LINEAR_SPEED_M_S}] m/s")
-        if not 0.0 < self.max_turn <= MAX_ANGULAR_SPEED_RAD_S:
-            raise ValueError(f"max_turn must be in (0, {MAX_ANGULAR_SPEED_RAD_S:.4f}] rad/s")
-        for name in ("ramp_fraction", "brake_fraction", "i_clamp_fraction"):
-            value = getattr(self, name)
-            if not 0.0 < value <= 1.0:
-                raise ValueError(f"{name} must be in (0, 1], got {value!r}")
-        if not 0.0 < self.settle_tolerance <= self.goal_tolerance:
-            raise ValueError("need 0 < settle_tolerance <= goal_tolerance")
-        if not 0.0 < self.goal_tolerance <= self.pass_tolerance:
-            raise ValueError("need 0 < goal_tolerance <= pass_tolerance")
-        if self.near_radius < self.goal_tolerance:
-            raise ValueError("near_radius must be at least goal_tolerance")
-        if not 0.0 < self.turn_in_place_threshold <= self.turn_again_threshold < math.pi:
-            raise ValueError("need 0 < turn_in_place_threshold <= turn_again_threshold < pi")
-        if self.brake_decel is not None and not (math.isfinite(self.brake_decel)
-                                                 and self.brake_decel > 0.0):
-            raise ValueError("brake_decel must be positive")
-        if not (math.isfinite(self.slow_speed) and self.slow_speed > 0.0):
-            raise ValueError("slow_speed must be positive")
-        if not 0.0 <= self.slow_clearance < self.full_speed_clearance < math.inf:
-            raise ValueError("need 0 <= slow_clearance < full_speed_clearance")
-
-
-def clearance_cap(config: RegulatorConfig, clearance: float | None) -> float:
-    """The top speed (m/s) at ``clearance`` metres from the nearest obstacle: ``slow_speed``
-    at ``slow_clearance`` or less, ``max_speed`` from ``full_speed_clearance`` on, linear in
-    between; ``max_speed`` when the clearance is not known (None)."""
-    top = config.max_speed
-    if clearance is None or not clearance < config.full_speed_clearance:  # also inf and nan
-        return top
-    slow = min(config.slow_speed, top)
-    share = (clearance - config.slow_clearance) / (config.full_speed_clearance - config.slow_clearance)
-    return slow + (top - slow) * min(max(share, 0.0), 1.0)
+    def arc_fits(self, pose: Pose, v: float, omega: float, horizon_s: float) -> bool:
+        """Whether the robot fits all along the arc (v, omega) from ``pose`` for ``horizon_s``."""
+        ...
 
 
 class Pid:
@@ -432,105 +315,3 @@ class PositionRegulator:
         self.omega = ramp_toward(self.omega, omega, c.ramp_fraction * c.max_turn,
                                  c.brake_fraction * c.max_turn)
         return self.v, self.omega
-
-
-@dataclass(frozen=True)
-class Command:
-    """One step of the follower: the velocity to drive and where along the path it is."""
-
-    v: float
-    omega: float
-    done: bool
-    index: int  # the waypoint being driven to (the last one once done)
-    distance_to_goal: float  # straight-line distance from the estimate to the last waypoint
-
-
-class Surroundings(Protocol):
-    """What the follower may ask of the map round the robot (a planner's cost field)."""
-
-    def fits(self, a: tuple[float, float], b: tuple[float, float]) -> bool:
-        """Whether the robot fits all along the straight line a-b."""
-        ...
-
-    def arc_fits(self, pose: Pose, v: float, omega: float, horizon_s: float) -> bool:
-        """Whether the robot fits all along the arc (v, omega) from ``pose`` for ``horizon_s``."""
-        ...
-
-
-class WaypointFollower:
-    """Drives through waypoints: passes each intermediate one within ``pass_tolerance``
-    without stopping, and stops for good within ``goal_tolerance`` of the last.
-
-    Passing a waypoint early cuts the corner it marks; a smoothed path's corners hug the
-    obstacles, so with ``surroundings`` the next waypoint is taken early only when the robot
-    fits along the line to it, and else from ``TIGHT_PASS_M`` of the waypoint on; the
-    regulator asks them before it starts a wide arc."""
-
-    def __init__(self, waypoints: Sequence[Sequence[float]] | np.ndarray,
-                 config: RegulatorConfig = RegulatorConfig(), surroundings: Surroundings | None = None) -> None:
-        points = np.array(waypoints, dtype=float)
-        if points.ndim != 2 or points.shape[1] != 2 or points.shape[0] == 0:
-            raise ValueError("waypoints must be a non-empty sequence of (x, y) points")
-        if not np.isfinite(points).all():
-            raise ValueError("waypoints must be finite")
-        points.setflags(write=False)
-        self.waypoints = points
-        legs = np.hypot(*np.diff(points, axis=0).T)
-        # _after[i]: the path's length from waypoint i to the last one
-        self._after = np.concatenate([np.cumsum(legs[::-1])[::-1], [0.0]])
-        self.config = config
-        self.regulator = PositionRegulator(config, surroundings)
-        self._index = 0
-        self._done = False
-        self._surroundings = surroundings
-
-    @property
-    def index(self) -> int:
-        return self._index
-
-    @property
-    def done(self) -> bool:
-        return self._done
-
-    def remaining(self) -> np.ndarray:
-        """The waypoints still to reach, the current target first; empty once done."""
-        if self._done:
-            return self.waypoints[:0]
-        return self.waypoints[self._index:]
-
-    def remaining_length(self, pose: Pose) -> float:
-        """Length of the way still to go: to the current waypoint, then along the path."""
-        if self._done:
-            return 0.0
-        return self._distance_to(pose, self._index) + float(self._after[self._index])
-
-    def _distance_to(self, pose: Pose, index: int) -> float:
-        x, y = self.waypoints[index]
-        return math.hypot(x - pose.x, y - pose.y)
-
-    def step(self, pose: Pose, dt: float, clearance: float | None = None, forward_blocked: bool = False) -> Command:
-        """One control step from the pose estimate; (0, 0) and ``done`` once arrived.
-        ``clearance`` and ``forward_blocked`` go to the regulator (``PositionRegulator.step``)."""
-        last = len(self.waypoints) - 1
-        goal_distance = self._distance_to(pose, last)
-        if not self._done:
-            while self._index < last and self._may_pass(pose):
-                self._index += 1
-            target = self.waypoints[self._index]
-            v, omega = self.regulator.step(pose, (target[0], target[1]), dt, self._index == last, clearance,
-                                           forward_blocked)
-            if not (self._index == last and self.regulator.arrived):
-                return Command(v, omega, False, self._index, goal_distance)
-            self._done = True
-            self.regulator.reset()
-        return Command(0.0, 0.0, True, last, goal_distance)
-
-    def _may_pass(self, pose: Pose) -> bool:
-        """Whether the current (intermediate) waypoint counts as passed at ``pose``."""
-        distance = self._distance_to(pose, self._index)
-        if distance >= self.config.pass_tolerance:
-            return False
-        if self._surroundings is None or distance < TIGHT_PASS_M:
-            return True
-        x, y = self.waypoints[self._index + 1]
-        return self._surroundings.fits((pose.x, pose.y), (float(x), float(y)))

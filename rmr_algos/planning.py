@@ -19,21 +19,30 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Literal
 
 import numpy as np
 from scipy.spatial import cKDTree
 
 from rmr_algos.astar import astar
-from rmr_algos.costmap import COST_SCALING, COST_WEIGHT, INFLATION_RADIUS_M, CostField, CostParams, cost_field
+from rmr_algos.costmap import (
+    COST_SCALING,
+    COST_WEIGHT,
+    FIT_MARGIN_M,
+    INFLATION_RADIUS_M,
+    CostField,
+    CostParams,
+    cost_field,
+)
 from rmr_algos.floodfill import descend, turn_points, wavefront
 from rmr_algos.grid import FREE_L, OCCUPIED_L, OccupancyGrid
 from rmr_algos.inflation import LETHAL_SAFETY_M
 from rmr_algos.kinematics import ROBOT_RADIUS_M
 from rmr_algos.lineofsight import polyline_length, smooth_path, stepwise_cost
 
-__all__ = ["PlanConfig", "PlanResult", "plan", "inflate", "costs", "path_clear", "Planner", "PLANNERS"]
+__all__ = ["PlanConfig", "PlanResult", "plan", "inflate", "costs", "path_clear", "plan_ahead_clear", "Planner",
+           "PLANNERS"]
 
 Planner = Literal["floodfill", "astar"]
 PLANNERS: tuple[str, ...] = ("floodfill", "astar")
@@ -292,6 +301,20 @@ def path_clear(grid: OccupancyGrid, points: np.ndarray | list[tuple[float, float
     samples = np.column_stack((rows - r0, cols - c0)).astype(np.float64)
     distance, _ = cKDTree(cells).query(samples, distance_upper_bound=radius + 1.0)
     return not bool((distance < radius).any())
+
+
+def plan_ahead_clear(grid: OccupancyGrid, ahead: np.ndarray, config: PlanConfig, approach: bool,
+                     skip_m: float, lookahead_m: float) -> bool:
+    """``path_clear`` for the rest of a plan (the robot's position first). A plan's last
+    approach inside the margin (``PlanResult.approach``) need only keep the robot's radius
+    and ``FIT_MARGIN_M``, as when it was planned."""
+    if not approach:
+        return path_clear(grid, ahead, config, skip_m, lookahead_m)
+    before = ahead[:-1]
+    if len(before) > 1 and not path_clear(grid, before, config, skip_m, lookahead_m):
+        return False
+    skipped = skip_m - float(np.hypot(*np.diff(before, axis=0).T).sum()) if len(before) > 1 else skip_m
+    return path_clear(grid, ahead[-2:], replace(config, margin=FIT_MARGIN_M), max(0.0, skipped), lookahead_m)
 
 
 def _path_samples(grid: OccupancyGrid, pts: np.ndarray, skip_m: float = 0.0,

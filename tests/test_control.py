@@ -15,18 +15,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rmr_algos.control import (
-    Command,
-    Pid,
-    PositionRegulator,
-    RegulatorConfig,
-    WaypointFollower,
-    clearance_cap,
-    ramp_toward,
-)
+from rmr_algos.control import Pid, PositionRegulator, ramp_toward
+from rmr_algos.follower import Command, WaypointFollower
 from rmr_algos.geometry import wrap_angle
 from rmr_algos.kinematics import integrate_pose
 from rmr_algos.odometry import Odometry, Pose
+from rmr_algos.regulator_config import RegulatorConfig, clearance_cap
 from rmr_tui.link.kobuki import STOP, decode_feedback, encode_commands, velocity_to_base_control
 from sims.simulator import Simulator
 from sims.world import World

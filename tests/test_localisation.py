@@ -19,7 +19,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rmr_algos.control import RegulatorConfig, WaypointFollower
+from rmr_algos.follower import WaypointFollower
 from rmr_algos.geometry import wrap_angle
 from rmr_algos.grid import OccupancyGrid
 from rmr_algos.localisation import (
@@ -35,6 +35,7 @@ from rmr_algos.localisation import (
 )
 from rmr_algos.mapio import load_map, parse_polygon_world, rasterise_world, read_text_file
 from rmr_algos.odometry import ENCODER_MASK, Odometry, Pose, encoder_delta
+from rmr_algos.regulator_config import RegulatorConfig
 from rmr_algos.transform import compose, invert
 from rmr_tui.brain.config import BrainConfig
 from rmr_tui.brain.map_state import MapState

@@ -8,10 +8,10 @@ from pathlib import Path
 
 import pytest
 
-from rmr_algos.control import RegulatorConfig
 from rmr_algos.grid import OccupancyGrid
 from rmr_algos.odometry import Pose
 from rmr_algos.planning import PlanConfig
+from rmr_algos.regulator_config import RegulatorConfig
 from rmr_tui.brain.config import BrainConfig
 from rmr_tui.brain.interface import NavPhase
 from rmr_tui.brain.navigation import Navigation, RecoveryConfig
@@ -105,10 +105,10 @@ def test_no_progress_backs_off_then_gives_up() -> None:
 def test_blocked_wheels_make_the_planner_navigator_back_off_then_give_up() -> None:
     """Like a bump the bumper missed: back off and plan again; blocked while backing off, it
     gives up with the reason."""
-    from rmr_algos.control import RegulatorConfig
     from rmr_algos.grid import OccupancyGrid
     from rmr_algos.odometry import Pose
     from rmr_algos.planning import PlanConfig
+    from rmr_algos.regulator_config import RegulatorConfig
     from rmr_tui.brain.navigation import Navigation
 
     grid = OccupancyGrid.around(0.0, 0.0, resolution=0.05)
@@ -135,8 +135,8 @@ def test_the_planner_navigator_threads_a_55_cm_door_and_a_55_cm_gap() -> None:
 
 def test_the_follower_gets_the_clearance_of_the_plans_distance_field() -> None:
     """In the 55 cm door the speed is capped by the clearance there; in the open room it is not."""
-    from rmr_algos.control import clearance_cap
     from rmr_algos.mapio import load_map
+    from rmr_algos.regulator_config import clearance_cap
 
     grid = load_map(DOOR_55, resolution=0.05)
     regulator = RegulatorConfig()

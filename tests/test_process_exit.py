@@ -16,6 +16,7 @@ import signal
 import sys
 import time
 from collections.abc import AsyncIterator, Callable
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -140,10 +141,18 @@ def test_every_signal_to_run_on_a_robot_stops_it(ending: str) -> None:
         f"rmr-tui: stopped by {ending}: the robot was sent a stop and seen to stand still"]
 
 
+def _stopped(pid: int) -> bool:
+    """Whether the process is stopped (state T), from /proc: SIGCONT sent before the console
+    has suspended itself would be followed by its own stop, for good."""
+    stat = Path(f"/proc/{pid}/stat").read_text()
+    return stat.rsplit(")", 1)[1].split()[0] == "T"
+
+
 def test_ctrl_z_stops_the_robot_before_the_console_suspends() -> None:
     async def body() -> tuple[int, float]:
         async with driving_console() as (robot, terminal, process):
             process.send_signal(signal.SIGTSTP)
+            await until(lambda: _stopped(process.pid))  # a loaded machine may take a while
             await asyncio.sleep(1.0)
             suspended_at = time.monotonic()
             await asyncio.sleep(1.0)

@@ -5,13 +5,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 from rmr_algos.bug import BugConfig
-from rmr_algos.control import RegulatorConfig
 from rmr_algos.grid import DEFAULT_RESOLUTION_M
 from rmr_algos.lidar_model import DEFAULT_LIDAR, LidarModel
 from rmr_algos.localisation import LocaliserConfig
 from rmr_algos.mapping import MappingConfig
 from rmr_algos.odometry import ODOMETRY_MODES, OdometryMode, Pose
 from rmr_algos.planning import PlanConfig
+from rmr_algos.regulator_config import RegulatorConfig
 from rmr_tui.brain.interface import NavigatorKind, TeleopMode
 from rmr_tui.brain.recovery import RecoveryConfig
 from rmr_tui.brain.settings import DEADMAN_TIMEOUT, NAV_SPEED, TELEOP_SPEED, TELEOP_TURN

@@ -15,62 +15,27 @@ from __future__ import annotations
 
 import math
 from collections import defaultdict
-from dataclasses import replace
-from typing import Literal, Protocol
+from typing import Literal
 
 import numpy as np
 
-from rmr_algos.bug import BugConfig, TangentBug
+from rmr_algos.bug import BugConfig
 from rmr_algos.collision import StripWatch
-from rmr_algos.control import RegulatorConfig, WaypointFollower
-from rmr_algos.costmap import FIT_MARGIN_M, RobotInField
+from rmr_algos.costmap import RobotInField
+from rmr_algos.follower import WaypointFollower
 from rmr_algos.grid import OccupancyGrid
 from rmr_algos.odometry import Pose
-from rmr_algos.planning import MAP_MAY_BE_WRONG, PlanConfig, PlanResult, path_clear
+from rmr_algos.planning import MAP_MAY_BE_WRONG, PlanConfig, PlanResult, plan_ahead_clear
+from rmr_algos.regulator_config import RegulatorConfig
+from rmr_tui.brain.bug_navigation import BugNavigation, Navigator
 from rmr_tui.brain.interface import NavigatorKind, NavPhase, NavProgress, Point
 from rmr_tui.brain.plan_service import InlinePlanner, PlanService
-from rmr_tui.brain.recovery import ProgressWatch, RecoveryConfig
+from rmr_tui.brain.recovery import BackOff, ProgressWatch, RecoveryConfig
 from rmr_tui.link.lidar import Scan
 
-__all__ = ["BugNavigation", "Navigation", "NavigatorKind", "NAVIGATORS", "Point", "RecoveryConfig"]
+__all__ = ["BugNavigation", "Navigation", "Navigator", "NavigatorKind", "NAVIGATORS", "Point", "RecoveryConfig"]
 
 NAVIGATORS: tuple[NavigatorKind, ...] = ("planner", "bug")
-
-
-class Navigator(Protocol):
-    """What the session needs of a navigation behaviour."""
-
-    failure: str
-    replans: int
-    goals: list[Point]  # more than one: a tour
-
-    @property
-    def finished(self) -> bool: ...
-
-    @property
-    def reached(self) -> bool: ...
-
-    def progress(self) -> NavProgress: ...
-
-    @property
-    def goal(self) -> Point: ...
-
-    @property
-    def path(self) -> tuple[Point, ...]: ...
-
-    def time_in_states(self) -> dict[str, float]: ...
-
-    def on_scan(self, grid: OccupancyGrid, pose: Pose, scan: Scan) -> None: ...
-
-    def step(self, grid: OccupancyGrid, pose: Pose, t: float, dt: float) -> tuple[float, float]: ...
-
-    def on_blocked(self, reason: str) -> None:
-        """The wheels stand still under a motion command (a wall the bumper missed)."""
-        ...
-
-    def resume(self) -> None:
-        """Motion goes on after a pause (the lidar was silent): the pause is not being stuck."""
-        ...
 
 
 class _StateClock:
@@ -84,57 +49,6 @@ class _StateClock:
 
     def as_dict(self) -> dict[str, float]:
         return {name: round(value, 3) for name, value in self.seconds.items()}
-
-
-class BugNavigation:
-    """The tangent bug alone: no map, only the scan and the pose."""
-
-    def __init__(self, goal: Point, config: BugConfig) -> None:
-        self.bug = TangentBug(goal, config)
-        self.goals = [goal]
-        self.replans = 0
-        self.failure = ""
-
-    def progress(self) -> NavProgress:
-        if self.finished:
-            return NavProgress(NavPhase.REACHED if self.reached else NavPhase.FAILED)
-        return NavProgress(NavPhase.BUG, bug_state=self.bug.state.value)
-
-    @property
-    def finished(self) -> bool:
-        return self.bug.done or self.bug.failed or bool(self.failure)
-
-    @property
-    def reached(self) -> bool:
-        return self.bug.done and not self.failure
-
-    @property
-    def goal(self) -> Point:
-        return self.goals[0]
-
-    @property
-    def path(self) -> tuple[Point, ...]:
-        return ()
-
-    def time_in_states(self) -> dict[str, float]:
-        return {k: round(v, 3) for k, v in self.bug.time_in_state.items()}
-
-    def on_scan(self, grid: OccupancyGrid, pose: Pose, scan: Scan) -> None:
-        self.bug.update_scan(pose, scan.angles, scan.ranges, scan.valid)
-
-    def step(self, grid: OccupancyGrid, pose: Pose, t: float, dt: float) -> tuple[float, float]:
-        if self.failure:
-            return 0.0, 0.0
-        v, w = self.bug.step(pose, t, dt)
-        if self.bug.failed:
-            self.failure = self.bug.reason
-        return v, w
-
-    def on_blocked(self, reason: str) -> None:
-        self.failure = reason  # the bug has no recovery of its own: it ends here
-
-    def resume(self) -> None:
-        pass  # the bug keeps no clock of progress
 
 
 class Navigation:
@@ -167,21 +81,24 @@ class Navigation:
         self._planning = 0  # the request whose result is awaited (0: none)
         self._requests = 0
         self.replans = 0
-        self.recoveries = 0
         self.failure = ""
         self._follower: WaypointFollower | None = None
         self._fallback: BugNavigation | None = None
-        self._back_off_until: float | None = None
+        self._back_off = BackOff(recovery)
         self._progress = ProgressWatch(recovery)
         self._strip = StripWatch(self.bug_config.lidar, plan_config.robot_radius)  # hits ahead, map or not
         self._was_blocked = False
         self._clock = _StateClock()
         self._bug_seconds: dict[str, float] = {}  # the bug states of fallbacks that ended
         self._scans = 0
-        self._pending_back_off = ""  # why a back-off must start at the next step (blocked wheels)
         self._outcome: Literal["", "reached", "failed"] = ""
 
     # ---- what the session reads ----
+
+    @property
+    def recoveries(self) -> int:
+        """Back-offs made so far."""
+        return self._back_off.count
 
     @property
     def finished(self) -> bool:
@@ -254,28 +171,17 @@ class Navigation:
             self._fallback.on_scan(grid, pose, scan)
             return
         follower = self._follower
-        if follower is None or not self.replan_enabled or self._back_off_until is not None or self.planning:
+        if follower is None or not self.replan_enabled or self._back_off.active or self.planning:
             return
         self._scans += 1
         if self._scans % self.recovery.check_every_scans:
             return
-        if not self._ahead_clear(grid, np.vstack([[pose.x, pose.y], follower.remaining()])):
+        ahead = np.vstack([[pose.x, pose.y], follower.remaining()])
+        approach = self.last_plan is not None and self.last_plan.approach
+        if not plan_ahead_clear(grid, ahead, self.plan_config, approach, self.recovery.blind_m,
+                                self.recovery.lookahead_m):
             self.replans += 1
             self.plan_leg(grid, pose)
-
-    def _ahead_clear(self, grid: OccupancyGrid, ahead: np.ndarray) -> bool:
-        """Whether the rest of the path keeps the lethal clearance on the map as it is now;
-        a last approach inside the margin (``PlanResult.approach``) need only keep the
-        robot's radius and a centimetre."""
-        blind, lookahead = self.recovery.blind_m, self.recovery.lookahead_m
-        if self.last_plan is None or not self.last_plan.approach:
-            return path_clear(grid, ahead, self.plan_config, blind, lookahead)
-        fits = replace(self.plan_config, margin=FIT_MARGIN_M)
-        before = ahead[:-1]
-        if len(before) > 1 and not path_clear(grid, before, self.plan_config, blind, lookahead):
-            return False
-        skipped = blind - float(np.hypot(*np.diff(before, axis=0).T).sum()) if len(before) > 1 else blind
-        return path_clear(grid, ahead[-2:], fits, max(0.0, skipped), lookahead)
 
     # ---- control ----
 
@@ -286,15 +192,15 @@ class Navigation:
         self._clock.add(self._phase(), dt)
         if self._fallback is not None:
             return self._fallback_step(grid, pose, t, dt)
-        if self._back_off_until is not None:
+        if self._back_off.active:
             return self._back_off_step(grid, pose, t)
         if self._follower is None:
             if not self.planning:
                 self.plan_leg(grid, pose)
             if self._follower is None:
                 return 0.0, 0.0
-        if self._pending_back_off:
-            return self._start_back_off(t, self._pending_back_off)
+        if self._back_off.pending:
+            return self._start_back_off(t, self._back_off.pending)
         if self._progress.stuck(self._remaining_m(pose), t):
             return self._start_back_off(t)
         regulator = self._follower.regulator
@@ -344,10 +250,10 @@ class Navigation:
         backing off (or once the back-offs are used up) it gives up with that reason."""
         if self.finished:
             return
-        if self._fallback is not None or self._back_off_until is not None:
+        if self._fallback is not None or self._back_off.active:
             self._fail(reason)
             return
-        self._pending_back_off = reason
+        self._back_off.pending = reason
 
     def resume(self) -> None:
         self._progress.reset()
@@ -359,19 +265,14 @@ class Navigation:
         return follower.remaining_length(pose)
 
     def _start_back_off(self, t: float, why: str = "") -> tuple[float, float]:
-        self._pending_back_off = ""
-        if self.recoveries >= self.recovery.max_recoveries:
+        if not self._back_off.start(t):
             self._fail(why or f"stuck: no progress after {self.recoveries} back-offs")
             return 0.0, 0.0
-        self.recoveries += 1
-        self._back_off_until = t + self.recovery.back_off_s
-        return -self.recovery.back_off_speed, 0.0
+        return self._back_off.command()
 
     def _back_off_step(self, grid: OccupancyGrid, pose: Pose, t: float) -> tuple[float, float]:
-        assert self._back_off_until is not None
-        if t < self._back_off_until:
-            return -self.recovery.back_off_speed, 0.0
-        self._back_off_until = None
+        if not self._back_off.over(t):
+            return self._back_off.command()
         self.replans += 1
         self._follower = None  # the old path got us stuck: wait for the new one
         self.plan_leg(grid, pose)
@@ -381,7 +282,7 @@ class Navigation:
         """The coarse state that ``time_in_states`` counts (the bug counts its own)."""
         if self._fallback is not None:
             return "bug"
-        if self._back_off_until is not None:
+        if self._back_off.active:
             return "back off"
         return "follow path"
 
@@ -405,7 +306,7 @@ class Navigation:
         leg = self.leg_index + 1 if legs else 0
         if self._fallback is not None:
             return NavProgress(NavPhase.BUG, leg=leg, legs=legs, bug_state=self._fallback.bug.state.value)
-        if self._back_off_until is not None:
+        if self._back_off.active:
             return NavProgress(NavPhase.BACKING_OFF, leg=leg, legs=legs, back_off=self.recoveries,
                                back_offs=self.recovery.max_recoveries)
         follower = self._follower

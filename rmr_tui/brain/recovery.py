@@ -1,12 +1,12 @@
 """When the planner navigator counts as stuck, and what it does about it (``RecoveryConfig``),
-and the watch that tells (``ProgressWatch``)."""
+the watch that tells (``ProgressWatch``) and the back-offs it makes (``BackOff``)."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
-__all__ = ["RecoveryConfig", "ProgressWatch"]
+__all__ = ["RecoveryConfig", "ProgressWatch", "BackOff"]
 
 
 @dataclass(frozen=True)
@@ -43,3 +43,37 @@ class ProgressWatch:
             self._since = t
             return False
         return t - self._since > self.config.progress_window_s
+
+
+class BackOff:
+    """Reversing for ``back_off_s`` at ``back_off_speed``, at most ``max_recoveries`` times;
+    a reason to start one at the next step may wait in ``pending`` (blocked wheels)."""
+
+    def __init__(self, config: RecoveryConfig) -> None:
+        self.config = config
+        self.count = 0
+        self.pending = ""
+        self._until: float | None = None
+
+    @property
+    def active(self) -> bool:
+        return self._until is not None
+
+    def start(self, t: float) -> bool:
+        """Begin one if any are left (False: they are used up)."""
+        self.pending = ""
+        if self.count >= self.config.max_recoveries:
+            return False
+        self.count += 1
+        self._until = t + self.config.back_off_s
+        return True
+
+    def command(self) -> tuple[float, float]:
+        return -self.config.back_off_speed, 0.0
+
+    def over(self, t: float) -> bool:
+        """Whether the active back-off has ended at ``t`` (then it is no longer active)."""
+        if self._until is not None and t < self._until:
+            return False
+        self._until = None
+        return True

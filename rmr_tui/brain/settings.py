@@ -10,8 +10,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from rmr_algos.control import RegulatorConfig
 from rmr_algos.kinematics import MAX_ANGULAR_SPEED_RAD_S, MAX_LINEAR_SPEED_M_S
+from rmr_algos.regulator_config import RegulatorConfig
 
 __all__ = ["Number", "SettingError", "TELEOP_SPEED", "TELEOP_TURN", "DEADMAN_TIMEOUT", "NAV_SPEED",
            "RUN_TIMEOUT", "CONNECT_TIMEOUT", "PROBE_SECONDS", "SCAN_RATE", "LIDAR_RECORDS"]

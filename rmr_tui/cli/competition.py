@@ -117,6 +117,7 @@ def trials(
     """Many headless runs in virtual time, in parallel: success, time and final error."""
     from rich.console import Console
 
+    from rmr_tui.headless import trial_report as report
     from rmr_tui.headless import trials as t
     from rmr_tui.headless.run import RunPlan
 
@@ -155,13 +156,13 @@ def trials(
     if not out.is_terminal:
         out.width = TABLE_WIDTH
     if worlds is not None:
-        rows, summary = t.summarise_arenas(arenas, shortest, results, max_speed)
-        t.print_arena_table(rows, summary, settings, out)
+        rows, summary = report.summarise_arenas(arenas, shortest, results, max_speed)
+        report.print_arena_table(rows, summary, settings, out)
     else:
-        rows, summary = t.summarise(chosen, shortest, results, max_speed)  # type: ignore[assignment]
-        t.print_table(rows, summary, settings, out)  # type: ignore[arg-type]
+        rows, summary = report.summarise(chosen, shortest, results, max_speed)  # type: ignore[assignment]
+        report.print_table(rows, summary, settings, out)  # type: ignore[arg-type]
     if json_output:
-        typer.echo(json.dumps(t.trials_json(rows, summary, results, settings)))
+        typer.echo(json.dumps(report.trials_json(rows, summary, results, settings)))
 
 
 def _check_pairs(world_path: Path, pairs: list[Pair]) -> None:

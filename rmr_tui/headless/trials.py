@@ -15,12 +15,10 @@ from __future__ import annotations
 import math
 import os
 import random
-import statistics
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import asdict, dataclass, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
 
 from rmr_algos.grid import OccupancyGrid
 from rmr_algos.kinematics import ROBOT_RADIUS_M
@@ -38,6 +36,11 @@ MAX_BOUND_CELLS = 4_000_000  # ... unless that takes more cells than this (an 80
 MAX_DRAWS = 10000
 
 
+def short_number(value: float) -> str:
+    """A coordinate as briefly as it reads: 1.5, not 1.50."""
+    return f"{value:.2f}".rstrip("0").rstrip(".")
+
+
 @dataclass(frozen=True)
 class Pair:
     """One competition task: start pose and goal, in the world's frame."""
@@ -46,8 +49,8 @@ class Pair:
     goal: tuple[float, float]
 
     def label(self) -> str:
-        return (f"{_short(self.start.x)},{_short(self.start.y)},{math.degrees(self.start.theta):.0f}"
-                f"→{_short(self.goal[0])},{_short(self.goal[1])}")
+        return (f"{short_number(self.start.x)},{short_number(self.start.y)},{math.degrees(self.start.theta):.0f}"
+                f"→{short_number(self.goal[0])},{short_number(self.goal[1])}")
 
 
 @dataclass(frozen=True)
@@ -66,22 +69,6 @@ class Trial:
     seed: int
     plan: RunPlan
     config: BrainConfig
-
-
-@dataclass
-class PairSummary:
-    """The figures of one pair over its seeds."""
-
-    pair: str
-    shortest_m: float | None
-    bound_s: float | None
-    runs: int
-    reached: int
-    time_median_s: float | None
-    time_worst_s: float | None
-    error_median_m: float | None
-    error_worst_m: float | None
-    collisions: int
 
 
 def parse_pairs(path: Path) -> list[Pair]:
@@ -227,183 +214,7 @@ def _run_locally(trials: list[Trial], workers: int, progress: Callable[[int], No
     return done
 
 
-@dataclass
-class ArenaSummary:
-    """The figures of one arena over its pairs and seeds."""
-
-    arena: str
-    pairs: int
-    runs: int
-    reached: int
-    time_ratio_median: float | None
-    error_median_m: float | None
-    error_p95_m: float | None
-    error_worst_m: float | None
-    collisions: int
-
-
-def summarise(pairs: list[Pair], shortest: list[float | None], results: Iterable[tuple[int, int, RunReport]],
-              max_speed: float) -> tuple[list[PairSummary], dict[str, Any]]:
-    """Per pair, and over everything."""
-    by_pair = _by_pair(len(pairs), results)
-    rows = []
-    for i, pair in enumerate(pairs):
-        reports = by_pair[i]
-        reached = [r for r in reports if r.reached]
-        times = [r.time_s for r in reached]
-        errors = [r.error_m for r in reached if r.error_m is not None]
-        length = shortest[i]
-        bound = length / max_speed if length is not None else None
-        rows.append(PairSummary(
-            pair=pair.label(), shortest_m=_round(shortest[i]), bound_s=_round(bound), runs=len(reports),
-            reached=len(reached), time_median_s=_median(times), time_worst_s=_max(times),
-            error_median_m=_median(errors, 4), error_worst_m=_max(errors, 4),
-            collisions=sum(r.collisions for r in reports),
-        ))
-    return rows, overall(by_pair, shortest, max_speed)
-
-
-def summarise_arenas(arenas: list[Arena], shortest: list[float | None], results: Iterable[tuple[int, int, RunReport]],
-                     max_speed: float) -> tuple[list[ArenaSummary], dict[str, Any]]:
-    """Per arena (``shortest`` and the pair indices run on across the arenas), and overall."""
-    by_pair = _by_pair(len(shortest), results)
-    rows = []
-    first = 0
-    for arena in arenas:
-        indices = range(first, first + len(arena.pairs))
-        first += len(arena.pairs)
-        part = overall({i: by_pair[i] for i in indices}, shortest, max_speed)
-        rows.append(ArenaSummary(arena.name, len(arena.pairs), part["runs"], part["reached"],
-                                 part["time_ratio_median"], part["error_median_m"], part["error_p95_m"],
-                                 part["error_worst_m"], part["collisions"]))
-    return rows, overall(by_pair, shortest, max_speed)
-
-
-def overall(by_pair: dict[int, list[RunReport]], shortest: list[float | None], max_speed: float) -> dict[str, Any]:
-    """The summary the competition's scoring asks about, over the runs of these pairs."""
-    reports = [r for runs in by_pair.values() for r in runs]
-    reached = [r for r in reports if r.reached]
-    errors = [r.error_m for r in reached if r.error_m is not None]
-    ratios = [r.time_s / (length / max_speed) for i, runs in by_pair.items() for r in runs
-              if r.reached and (length := shortest[i])]
-    return {
-        "runs": len(reports),
-        "reached": len(reached),
-        "success_rate": round(len(reached) / len(reports), 4) if reports else 0.0,
-        "within_10cm": sum(e <= 0.10 for e in errors),
-        "time_median_s": _median([r.time_s for r in reached]),
-        "time_ratio_median": _median(ratios, 3),
-        "time_ratio_worst": _max(ratios, 3),
-        "error_median_m": _median(errors, 4),
-        "error_p95_m": _percentile(errors, 0.95, 4),
-        "error_worst_m": _max(errors, 4),
-        "collisions": sum(r.collisions for r in reports),
-        "failures": sorted({r.reason for r in reports if not r.reached}),
-    }
-
-
-def _by_pair(count: int, results: Iterable[tuple[int, int, RunReport]]) -> dict[int, list[RunReport]]:
-    by_pair: dict[int, list[RunReport]] = {i: [] for i in range(count)}
-    for index, _, report in results:
-        by_pair[index].append(report)
-    return by_pair
-
-
-def _percentile(values: list[float], q: float, digits: int) -> float | None:
-    """The nearest-rank ``q`` quantile (the value that ``q`` of them do not exceed)."""
-    if not values:
-        return None
-    ordered = sorted(values)
-    return round(ordered[min(len(ordered) - 1, max(0, math.ceil(q * len(ordered)) - 1))], digits)
-
-
-def trials_json(rows: list[PairSummary] | list[ArenaSummary], summary: dict[str, Any], results: Results,
-                settings: dict[str, Any]) -> dict[str, Any]:
-    key = "arenas" if rows and isinstance(rows[0], ArenaSummary) else "pairs"
-    return {
-        "settings": settings,
-        "summary": summary,
-        key: [asdict(row) for row in rows],
-        "runs": [{"pair": i, "seed": seed, **asdict(report)} for i, seed, report in results],
-    }
-
-
-def _median(values: list[float], digits: int = 2) -> float | None:
-    return round(statistics.median(values), digits) if values else None
-
-
-def _max(values: list[float], digits: int = 2) -> float | None:
-    return round(max(values), digits) if values else None
-
-
-def _round(value: float | None, digits: int = 2) -> float | None:
-    return None if value is None else round(value, digits)
-
-
 def known_map_check(path: Path | None, resolution: float) -> None:
     """Fail early (one line) on a map that does not load, before spawning workers."""
     if path is not None:
         load_map(path, resolution=resolution)
-
-
-def print_table(rows: list[PairSummary], summary: dict[str, Any], settings: dict[str, Any], console: Any) -> None:
-    """The per-pair table and the summary line, with Rich."""
-    from rich import box
-    from rich.table import Table
-
-    title = (f"{settings['navigator']} navigator, noise {settings['noise']}, {settings['seeds']} seeds, "
-             f"top speed {settings['max_speed']} m/s")
-    table = Table(box=box.SIMPLE_HEAD, pad_edge=False, title=title,
-                  caption="path: shortest path on the true world; bound: path / top speed; "
-                          "time and err: median over the runs that arrived (err: true distance to the goal)")
-    for heading in ("pair", "path m", "bound s", "ok", "time s", "worst s", "err cm", "worst cm", "bumps"):
-        table.add_column(heading, justify="left" if heading == "pair" else "right", no_wrap=True)
-    for row in rows:
-        table.add_row(row.pair, _text(row.shortest_m), _text(row.bound_s), f"{row.reached}/{row.runs}",
-                      _text(row.time_median_s), _text(row.time_worst_s), _cm(row.error_median_m),
-                      _cm(row.error_worst_m), str(row.collisions))
-    console.print(table)
-    print_summary(summary, console)
-
-
-def print_arena_table(rows: list[ArenaSummary], summary: dict[str, Any], settings: dict[str, Any],
-                      console: Any) -> None:
-    """One row per arena and the summary line, with Rich."""
-    from rich import box
-    from rich.table import Table
-
-    title = (f"{settings['navigator']} navigator, {len(rows)} arenas of {settings['worlds']}, noise "
-             f"{settings['noise']}, {settings['seeds']} seeds, top speed {settings['max_speed']} m/s")
-    table = Table(box=box.SIMPLE_HEAD, pad_edge=False, title=title,
-                  caption="time: median over the runs that arrived, as a multiple of the shortest-path bound; "
-                          "err: true distance to the goal")
-    for heading in ("arena", "pairs", "ok", "time x", "err cm", "p95 cm", "worst cm", "bumps"):
-        table.add_column(heading, justify="left" if heading == "arena" else "right", no_wrap=True)
-    for row in rows:
-        table.add_row(row.arena, str(row.pairs), f"{row.reached}/{row.runs}", _text(row.time_ratio_median),
-                      _cm(row.error_median_m), _cm(row.error_p95_m), _cm(row.error_worst_m), str(row.collisions))
-    console.print(table)
-    print_summary(summary, console)
-
-
-def print_summary(summary: dict[str, Any], console: Any) -> None:
-    console.print(
-        f"reached {summary['reached']}/{summary['runs']} ({100 * summary['success_rate']:.0f}%), "
-        f"{summary['within_10cm']} within 10 cm; time median {_text(summary['time_median_s'])} s = "
-        f"{_text(summary['time_ratio_median'])} x the bound (worst {_text(summary['time_ratio_worst'])} x), "
-        f"true error median {_cm(summary['error_median_m'])} cm (p95 {_cm(summary['error_p95_m'])}, worst "
-        f"{_cm(summary['error_worst_m'])} cm), collisions {summary['collisions']}", soft_wrap=True)
-    for reason in summary["failures"]:
-        console.print(f"  failed: {reason}", soft_wrap=True)
-
-
-def _short(value: float) -> str:
-    return f"{value:.2f}".rstrip("0").rstrip(".")
-
-
-def _text(value: float | None) -> str:
-    return "-" if value is None else f"{value:g}"
-
-
-def _cm(value: float | None) -> str:
-    return "-" if value is None else f"{100 * value:.1f}"

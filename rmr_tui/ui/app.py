@@ -16,37 +16,29 @@ from collections.abc import Awaitable, Callable
 from types import FrameType
 from typing import Any
 
-from textual import work
-from textual.app import App, ComposeResult
+from textual.app import ComposeResult
 from textual.containers import Horizontal, Vertical
 from textual.css.query import NoMatches
 from textual.timer import Timer
 from textual.worker import Worker, WorkerState
 
 from rmr_tui.brain.interface import BrainFace
-from rmr_tui.brain.known_map import KnownMap
 from rmr_tui.brain.snapshot import SessionSnapshot
 from rmr_tui.exits import arm_watchdog, install_stop_signals
 from rmr_tui.ui.commands import ConsoleCommands
 from rmr_tui.ui.keybar import KeyBar
-from rmr_tui.ui.keys import BINDINGS, PROMPT_SAFE_ACTIONS
+from rmr_tui.ui.keys import BINDINGS
 from rmr_tui.ui.lidar_view import LidarView
 from rmr_tui.ui.map_view import MapView
 from rmr_tui.ui.panels import LinkPanel, PosePanel, StatusLine, TelemetryPanel
-from rmr_tui.ui.prompt import EntryError, Prompt, parse_path, parse_points
+from rmr_tui.ui.prompt import Prompt
+from rmr_tui.ui.prompt_actions import DEFAULT_MAP_FILE, PromptActions
 from rmr_tui.ui.scene import lidar_message, map_message, map_scene, terminal_gone
 
 DEFAULT_FRAME_RATE_HZ = 10.0
 TERMINAL_WATCH_S = 0.5  # how often the console checks that its terminal is still there
 LINK_WORKER = "link"  # the worker that pumps the link and ticks the session
 WIDE_COLUMNS = 140  # from this width the map and the lidar sweep are shown side by side
-DEFAULT_MAP_FILE = "map.yaml"
-GOAL_PROMPT = "goal x y (m), or a tour x y; x y; ...:"
-GOAL_HINT = "one point: go there · several (;): a mapping tour · Esc closes"
-SAVE_PROMPT = "save map as:"
-SAVE_HINT = ".yaml/.pgm: map_server · .txt: seed map · Esc closes"
-OPEN_PROMPT = "open map:"
-OPEN_HINT = ".yaml, .pgm, .txt (seed map or world) · Esc closes"
 MAP, LIDAR = "map", "lidar"
 INTENTS = frozenset({  # the session's intents a key may trigger with action_intent
     "drive", "stop", "faster", "slower", "toggle_teleop_mode", "acknowledge", "plan_and_go", "navigate",
@@ -54,7 +46,7 @@ INTENTS = frozenset({  # the session's intents a key may trigger with action_int
 })
 
 
-class RmrApp(App[None]):
+class RmrApp(PromptActions):
     """Teleop and navigation console: map, lidar sweep, pose and navigation, telemetry, link
     health, status line, a prompt for goals and files, and the key bar."""
 
@@ -218,83 +210,6 @@ class RmrApp(App[None]):
         map_view.set_class(wide and self.left_view == MAP, "zoom-target")
         lidar.set_class(wide and self.left_view == LIDAR, "zoom-target")
 
-    @property
-    def prompt(self) -> Prompt:
-        return self.query_one(Prompt)
-
-    @property
-    def prompt_open(self) -> bool:
-        try:
-            return self.prompt.is_open
-        except NoMatches:
-            return False
-
-    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
-        """While the prompt or another screen (the command palette) is open, its keys are
-        text: only quitting stays bound, so typing "w" in a search never drives the robot."""
-        typing = self.prompt_open or len(self.screen_stack) > 1
-        return not (typing and action not in PROMPT_SAFE_ACTIONS)
-
-    def _open_prompt(self, kind: str, label: str, value: str, hint: str) -> None:
-        self.session.release_drive()  # its stop key is text from now on
-        self.query_one(KeyBar).display = False
-        self.prompt.open(kind, label, value, hint)
-        self.refresh_bindings()
-
-    def on_prompt_closed(self, _message: Prompt.Closed) -> None:
-        self.query_one(KeyBar).display = True
-        self.refresh_bindings()
-        self.refresh_frame()
-
-    def on_prompt_submitted(self, message: Prompt.Submitted) -> None:
-        """Carry out what the prompt asked for; bad text keeps it open with the reason."""
-        prompt = self.prompt
-        try:
-            if message.kind == "goal":
-                self._submit_goal(parse_points(message.value))
-                prompt.close()  # a refused goal is explained on the status line
-            elif message.kind == "open":
-                prompt.say("loading…")
-                self._map_reads += 1
-                self._read_map(parse_path(message.value), message.value.strip(), self._map_reads)
-                return
-            elif message.kind == "save":
-                result = self.session.save_map(parse_path(message.value))
-                if result.accepted:
-                    self.map_path = message.value.strip()
-                    prompt.close()
-                else:
-                    prompt.say(result.message or "not saved", error=True)
-            else:
-                prompt.close()
-        except EntryError as exc:
-            prompt.say(str(exc), error=True)
-            return
-        self.refresh_frame()
-
-    @work(thread=True, exclusive=True, group="map-files")
-    def _read_map(self, path: str, text: str, request: int) -> None:
-        """Read a map file off the event loop that carries the link (a big world takes a
-        while to rasterise); the session takes it on the loop."""
-        known = self.session.read_map(path)
-        self.call_from_thread(self._map_read, known, path, text, request)
-
-    def _map_read(self, known: KnownMap | str, path: str, text: str, request: int) -> None:
-        if request != self._map_reads:
-            return  # a newer open overtook this slow one: the newest wins
-        result = self.session.adopt_map(known, path)
-        if result.accepted:
-            self.map_path = text
-            self.prompt.close()
-        else:
-            self.prompt.say(result.message or "not opened", error=True)
-        self.refresh_frame()
-
-    def _submit_goal(self, points: list[tuple[float, float]]) -> bool:
-        if len(points) == 1:
-            return self.session.go_to(*points[0]).accepted
-        return self.session.start_tour(points).accepted
-
     def on_map_view_goal_picked(self, message: MapView.GoalPicked) -> None:
         self.session.set_goal(message.x, message.y)
         self.refresh_frame()
@@ -325,17 +240,6 @@ class RmrApp(App[None]):
     def action_switch_view(self) -> None:
         self.left_view = LIDAR if self.left_view == MAP else MAP
         self._apply_layout()
-
-    def action_goal_prompt(self) -> None:
-        goal = self.session.snapshot().nav.goal
-        value = f"{goal[0]:.2f} {goal[1]:.2f}" if goal is not None else ""
-        self._open_prompt("goal", GOAL_PROMPT, value, GOAL_HINT)
-
-    def action_save_prompt(self) -> None:
-        self._open_prompt("save", SAVE_PROMPT, self.map_path, SAVE_HINT)
-
-    def action_open_prompt(self) -> None:
-        self._open_prompt("open", OPEN_PROMPT, self.map_path, OPEN_HINT)
 
     def action_command_palette(self) -> None:
         """The palette takes the keys, the stop key among them: let a latched drive go first."""
