@@ -36,6 +36,28 @@ def test_convert_to_an_unknown_extension_is_one_line(tmp_path: Path, capsys: pyt
     assert not (tmp_path / "arena.png").exists()
 
 
+def test_convert_never_overwrites_its_source_and_asks_before_another_file(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """`map convert maps/arena.txt maps/arena.txt` once replaced the shipped world with a seed
+    map; a pair's other half (.pgm beside the .yaml read) is the source too."""
+    world = tmp_path / "arena.txt"
+    world.write_bytes(Path(ARENA).read_bytes())
+    assert run(["map", "convert", str(world), str(world)]) == 2
+    assert "would overwrite the map it reads" in capsys.readouterr().err
+    assert world.read_bytes() == Path(ARENA).read_bytes()
+    pair = tmp_path / "arena.yaml"
+    assert run(["map", "convert", str(world), str(pair)]) == 0
+    assert run(["map", "convert", str(pair), str(tmp_path / "arena.pgm"), "--force"]) == 2  # its own image
+    capsys.readouterr()
+    seed = tmp_path / "seed.txt"
+    seed.write_text("keep me\n")
+    assert run(["map", "convert", str(world), str(seed)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--force" in err[0] and seed.read_text() == "keep me\n"
+    assert run(["map", "convert", str(world), str(seed), "--force"]) == 0
+    assert seed.read_text() != "keep me\n"
+
+
 def test_show_prints_a_braille_picture_that_fits(capsys: pytest.CaptureFixture[str]) -> None:
     assert run(["map", "show", ARENA, "--width", "60"]) == 0
     header, *picture = capsys.readouterr().out.splitlines()
@@ -126,3 +148,16 @@ def test_a_map_save_that_fails_after_the_run_exits_1(tmp_path: Path, capsys: pyt
 def test_numbers_no_map_can_hold_are_bad_input(args: list[str], why: str, capsys: pytest.CaptureFixture[str]) -> None:
     assert run(["run", *args]) == 2
     assert why in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv", [
+    ["sim", "--seed", "-1"],
+    ["run", "--sim", "--goal", "1,1", "--seed", "-1"],
+    ["trials", "--random", "2", "--pair-seed", "-1"],
+    ["--seed", "-1"],
+])
+def test_a_negative_seed_is_one_line(argv: list[str], capsys: pytest.CaptureFixture[str]) -> None:
+    """It was a numpy traceback and exit 1."""
+    assert run(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--" in err[0] and "seed" in err[0], err

@@ -43,6 +43,7 @@ def test_generate_writes_a_set(tmp_path: Path, capsys: pytest.CaptureFixture[str
     ["--count", "1", "--seed", "1", "--missing", "-1"],
     ["--count", "1", "--seed", "1", "--pairs", "0"],
     ["--count", "1", "--seed", "1", "--colour", "red"],
+    ["--count", "1", "--seed", "-3"],
 ])
 def test_bad_options_are_one_line(tmp_path: Path, options: list[str], capsys: pytest.CaptureFixture[str]) -> None:
     assert run(["world", "generate", str(tmp_path / "out"), *options]) == EXIT_BAD_INPUT

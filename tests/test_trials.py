@@ -56,3 +56,14 @@ def test_a_bad_pairs_line_names_the_file_and_line(tmp_path: Path, capsys: pytest
     assert run(["trials", "--world", ROOMS, "--pairs", str(pairs)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and f"{pairs}:2" in err[0]
+
+
+@pytest.mark.parametrize("goal, why", [("1.0,-2.0", "outside"), ("99,99", "outside"), ("2.01,0.3", "inside")])
+def test_a_goal_off_the_floor_is_bad_input_not_a_failed_trial(tmp_path: Path, goal: str, why: str,
+                                                              capsys: pytest.CaptureFixture[str]) -> None:
+    """Such pairs were run, printed 0/2 and exited 0."""
+    pairs = tmp_path / "pairs.txt"
+    pairs.write_text(f"0.6,0.6,0 1.5,1.0\n0.6,0.6,0 {goal}\n")
+    assert run(["trials", "--world", ROOMS, "--pairs", str(pairs), "--seeds", "1", "--workers", "1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "pair 2: the goal" in err[0] and why in err[0], err

@@ -594,3 +594,24 @@ def test_the_map_redraws_only_when_something_it_shows_changed():
             assert map_view.show(map_scene(snap))
             assert map_view.render_line(3) is not first
     asyncio.run(run())
+
+
+def test_typing_over_the_offered_last_goal_replaces_it():
+    """The goal prompt offers the last goal, selected: "g", "1 1", Enter is the goal (1, 1),
+    not "5.50 6.501 1"; an arrow key keeps the offer to edit it."""
+    async def run() -> None:
+        system = started()
+        app = RmrApp(system.session)
+        async with app.run_test(size=SIZE) as pilot:
+            system.session.set_goal(2.5, 0.5)
+            await pilot.press("g")
+            prompt = app.query_one(Prompt)
+            assert prompt.input.value == "2.50 0.50"
+            await pilot.press("1", "space", "1", "enter")
+            await pilot.pause()
+            assert not prompt.is_open, prompt.message
+            assert system.session.snapshot().nav.goal == (1.0, 1.0)
+            system.session.cancel()
+            await pilot.press("g", "end", "5")
+            assert prompt.input.value == "1.00 1.005"  # kept and edited
+    asyncio.run(run())

@@ -1,6 +1,6 @@
 """The world generator keeps its promises (docs/map-formats.md, "Generated worlds").
 
-Seed 2026 is the held-out report set: no test here uses it.
+Seeds 2026 and 2027 are held-out report sets: no test here uses them.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from sims.world import load_sim_world, load_world, start_problem
 from tests.test_course_world_reader import course_read
 
 EXAMPLE = Path(__file__).resolve().parent.parent / "maps" / "generated-example"
-HELD_OUT_SEED = 2026
+HELD_OUT_SEEDS = (2026, 2027)
 SETS = {  # (seed, count, options): two kinds of set, small enough to make in a few seconds
     "default": WorldSpec(seed=11, count=3),
     "tight": WorldSpec(seed=12, count=2, size=(8.0, 5.0), min_passage=0.6, missing=2, pairs=4),
@@ -35,7 +35,7 @@ EIGHT = np.ones((3, 3), dtype=bool)
 @pytest.fixture(scope="module", params=sorted(SETS))
 def generated(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> tuple[WorldSpec, Path]:
     spec = SETS[request.param]
-    assert spec.seed != HELD_OUT_SEED
+    assert spec.seed not in HELD_OUT_SEEDS
     out = tmp_path_factory.mktemp(request.param)
     write_world_set(out, spec)
     return spec, out

@@ -22,6 +22,7 @@ from rmr_algos.mapio.formats import (
     Format,
     check_save_target,
     detect_format,
+    files_written,
     load_map,
     save_map,
 )
@@ -33,7 +34,8 @@ from rmr_algos.raster import rasterise_world
 
 __all__ = [
     "MapFormatError", "MapSaveError", "MapYaml", "Format", "Unlisted", "detect_format", "load_map",
-    "save_map", "check_save_target", "parse_polygon_world", "rasterise_world", "parse_seed_map", "format_seed_map",
+    "save_map", "check_save_target", "files_written", "parse_polygon_world", "rasterise_world", "parse_seed_map",
+    "format_seed_map",
     "parse_map_yaml", "format_map_yaml", "parse_pgm", "encode_pgm", "grid_from_pixels",
     "pixels_from_grid", "read_text_file", "SUPPORTED_SAVE_EXTENSIONS",
 ]

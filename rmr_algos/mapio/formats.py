@@ -21,7 +21,8 @@ from rmr_algos.mapio.tokens import strip_comment
 from rmr_algos.mapio.world import parse_polygon_world
 from rmr_algos.raster import rasterise_world
 
-__all__ = ["Format", "detect_format", "load_map", "save_map", "check_save_target", "SUPPORTED_SAVE_EXTENSIONS"]
+__all__ = ["Format", "detect_format", "load_map", "save_map", "check_save_target", "files_written",
+           "SUPPORTED_SAVE_EXTENSIONS"]
 
 Format = Literal["world", "seedmap", "pgm-yaml"]
 
@@ -124,8 +125,18 @@ def save_map(grid: OccupancyGrid, path: str | Path) -> list[Path]:
     if suffix == SEED_SUFFIX:
         write_atomic({path: format_seed_map(grid).encode("utf-8")})
         return [path]
+    yaml_path, pgm_path = files_written(path)
+    return save_pair(grid, yaml_path, pgm_path)
+
+
+def files_written(path: str | Path) -> list[Path]:
+    """The files ``save_map(grid, path)`` writes: a YAML and PGM pair for either half."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix == SEED_SUFFIX:
+        return [path]
     yaml_path = path if suffix in YAML_SUFFIXES else path.with_suffix(YAML_SUFFIXES[0])
-    return save_pair(grid, yaml_path, path.with_suffix(PGM_SUFFIX))
+    return [yaml_path, path.with_suffix(PGM_SUFFIX)]
 
 
 def check_save_target(path: str | Path) -> Path:

@@ -60,7 +60,7 @@ def run_command(
     lidar_port: int = port(LIDAR_REMOTE_PORT, "The robot's lidar port."),
     local_base_port: int = port(BASE_LOCAL_PORT, "Our base port."),
     local_lidar_port: int = port(LIDAR_LOCAL_PORT, "Our lidar port."),
-    seed: int = typer.Option(0, help="Random seed of the simulator."),
+    seed: int = typer.Option(0, min=0, help="Random seed of the simulator."),
     arc_formula: ArcChoice = typer.Option("auto", help=ARC_HELP),
     sim_like: Persona = typer.Option("robot", help=SIM_LIKE_HELP),
     connect_timeout: float = number(CONNECT_TIMEOUT),
@@ -111,7 +111,7 @@ def trials(
     timeout: float = number(RUN_TIMEOUT),
     workers: int = typer.Option(0, min=0, max=64, help="Processes (default: one per core)."),
     scheduler: str | None = typer.Option(None, help="Run on a Dask cluster instead: tcp://HOST:PORT of its scheduler."),
-    pair_seed: int = typer.Option(0, help="Seed for --random pairs."),
+    pair_seed: int = typer.Option(0, min=0, help="Seed for --random pairs."),
     json_output: bool = typer.Option(False, "--json", help="Print one JSON object (the table goes to stderr)."),
 ) -> None:
     """Many headless runs in virtual time, in parallel: success, time and final error."""
@@ -166,7 +166,8 @@ def trials(
 
 
 def _check_pairs(world_path: Path, pairs: list[Pair]) -> None:
-    """A start inside a wall is bad input, not a trial."""
+    """A start inside a wall, or a goal off the floor (in a wall, outside the arena), is bad
+    input, not a trial that fails: it was run and counted as 0/2 with exit 0."""
     from rmr_algos.kinematics import ROBOT_RADIUS_M
     from sims.world import start_problem
 
@@ -175,6 +176,10 @@ def _check_pairs(world_path: Path, pairs: list[Pair]) -> None:
         problem = start_problem(truth, pair.start.x, pair.start.y, ROBOT_RADIUS_M)
         if problem is not None:
             raise BadInput(f"pair {count}: the start {problem} in {world_path}")
+        gx, gy = pair.goal
+        problem = truth.floor_problem(gx, gy)
+        if problem is not None:
+            raise BadInput(f"pair {count}: the goal ({gx:.2f}, {gy:.2f}) {problem} in {world_path}")
 
 
 def _run_with_progress(t: ModuleType, todo: list[Trial], workers: int, scheduler: str | None) -> Results:

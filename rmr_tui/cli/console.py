@@ -59,7 +59,7 @@ def console(
     max_turn: float = number(TELEOP_TURN),
     map_path: Path | None = typer.Option(None, "--map", help="Start with this map (and localise the robot on it)."),
     noise: NoisePreset = typer.Option("none", help="Built-in simulator's noise: none, default or heavy."),
-    seed: int = typer.Option(0, help="Built-in simulator's random seed."),
+    seed: int = typer.Option(0, min=0, help="Built-in simulator's random seed."),
     arc_formula: ArcChoice = typer.Option("auto", help=ARC_HELP),
     sim_like: Persona = typer.Option("robot", help=SIM_LIKE_HELP),
     keymap: Path | None = typer.Option(None, help="Your own keys (TOML; default: ~/.config/rmr-tui/keymap.toml)."),

@@ -10,7 +10,7 @@ import typer
 
 from rmr_algos.map_limits import MAX_RESOLUTION_M, MIN_RESOLUTION_M
 from rmr_tui.cli.app import app, map_app
-from rmr_tui.cli.options import PlannerName, parse_point
+from rmr_tui.cli.options import BadInput, PlannerName, parse_point
 
 
 def resolution(help_text: str) -> Any:
@@ -22,14 +22,28 @@ def map_convert(
     source: Path = typer.Argument(..., help="Map or world to read (.txt world or seed map, .yaml, .pgm)."),
     target: Path = typer.Argument(..., help="Map to write; the format comes from the extension (.txt, .yaml, .pgm)."),
     cell: float | None = resolution("Cell size in metres for worlds and seed maps (default 0.05)."),
+    force: bool = typer.Option(False, "--force", help="Overwrite a target that exists (never the source)."),
 ) -> None:
     """Read a map in one format and write it in another."""
-    from rmr_algos.mapio import load_map, save_map
+    from rmr_algos.mapio import check_save_target, files_written, load_map, save_map
 
+    check_save_target(target)
+    clashes = [path for path in files_written(target) if path.exists()]
+    if any(_same_file(path, source) for path in clashes):
+        raise BadInput(f"{target} would overwrite the map it reads ({source}): give another target")
+    if clashes and not force:
+        raise BadInput(f"{', '.join(map(str, clashes))} exists: --force to overwrite it")
     grid = load_map(source, resolution=cell)
     written = save_map(grid, target)
     rows, cols = grid.shape
     typer.echo(f"{source} -> {', '.join(str(p) for p in written)} ({cols} x {rows} cells of {grid.resolution:g} m)")
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return a.samefile(b)
+    except OSError:
+        return False
 
 
 @map_app.command("show")

@@ -43,7 +43,7 @@ def sim(
     records: int | None = typer.Option(None, min=int(LIDAR_RECORDS.low), max=int(LIDAR_RECORDS.high),
                                           help=LIDAR_RECORDS.help),
     scan_rate: float | None = typer.Option(None, min=SCAN_RATE.low, max=SCAN_RATE.high, help=SCAN_RATE.help),
-    seed: int = typer.Option(0, help="Random seed of the noise."),
+    seed: int = typer.Option(0, min=0, help="Random seed of the noise."),
     noise: NoisePreset = typer.Option("none", help="Sensor and link noise: none, default (a lab Kobuki) or heavy."),
     like: Persona = typer.Option("robot", help=SIM_AS_HELP),
     arc_formula: ArcFormula | None = typer.Option(

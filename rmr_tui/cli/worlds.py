@@ -31,8 +31,8 @@ app.add_typer(world_app, name="world")
 def world_generate(
     out_dir: Path = typer.Argument(..., help="Directory to write the set into (new, or empty)."),
     count: int = typer.Option(..., min=1, max=MAX_COUNT, help="How many arenas: OUT_DIR/000, 001, ..."),
-    seed: int = typer.Option(..., help="The set's seed: the same seed and options write the same files. "
-                                       "Seed 2026 is the held-out report set: do not tune on it."),
+    seed: int = typer.Option(..., min=0, help="The set's seed: the same seed and options write the same files. "
+                                       "Seed 2027 is the held-out report set: do not tune on it."),
     size: str = typer.Option(",".join(f"{v:g}" for v in DEFAULT_SIZE_M), help="Arena size W,H in metres."),
     min_passage: float = typer.Option(DEFAULT_MIN_PASSAGE_M, min=MIN_PASSAGE_LOW_M, max=MIN_PASSAGE_HIGH_M,
                                       help="The narrowest passage in metres; some pairs need one this narrow."),

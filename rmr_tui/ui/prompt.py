@@ -17,6 +17,7 @@ from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.message import Message
 from textual.widgets import Input, Label, Static
+from textual.widgets.input import Selection
 
 POINT_SEPARATOR = ";"
 COORDINATE_SPLIT = re.compile(r"[\s,]+")
@@ -122,14 +123,16 @@ class Prompt(Vertical):
         return self._message
 
     def open(self, kind: str, label: str, value: str = "", hint: str = "") -> None:
-        """Show the prompt with ``value`` typed in and take the keyboard."""
+        """Show the prompt with ``value`` offered and take the keyboard. The offer is selected,
+        as an address bar's is: typing replaces it, an arrow key keeps it to edit (``g``,
+        ``1 1``, Enter must mean (1, 1), not the last goal with "1 1" appended)."""
         self.kind = kind
         self.query_one("#prompt-label", Label).update(label)
         self.input.value = value
-        self.input.cursor_position = len(value)
         self.say(hint or "Enter to confirm, Escape to close")
         self.display = True
         self.input.focus()
+        self.input.selection = Selection(0, len(value))
 
     def say(self, text: str, error: bool = False) -> None:
         """A line under the input: a hint, or why the text was refused."""
