@@ -11,7 +11,8 @@ map does not know lie on a flat plateau and pull nothing.
 
 A field can be lowered in place (``lower``) where walls the map lacked are confirmed
 (``rmr_algos.added_walls``); the field of a given map is shared between runs, so only a
-``copy`` of it is ever lowered.
+``copy`` of it is ever lowered. The field of the map the robot builds itself is rewritten
+in blocks (``assign``) as that map changes (``rmr_algos.grid_field``).
 """
 
 from __future__ import annotations
@@ -57,7 +58,7 @@ class LikelihoodField:
     in free space, negative inside walls, clipped to ``[-max_distance, max_distance]``. The
     lattice carries ``PAD_NODES`` copies of its border on every side, so points off the map
     read the border value and have no gradient across it. ``distance`` is a read-only view:
-    the values change only through ``lower``.
+    the values change only through ``lower`` and ``assign``.
     """
 
     def __init__(self, distance: np.ndarray, resolution: float, origin: tuple[float, float],
@@ -90,6 +91,11 @@ class LikelihoodField:
         """Take the minimum with ``values`` over a block of nodes: a wall added there."""
         block = self._data[rows, cols]
         np.minimum(block, np.clip(values, -self.max_distance, self.max_distance), out=block)
+
+    def assign(self, rows: slice, cols: slice, values: np.ndarray) -> None:
+        """Overwrite a block of nodes (clipped): the field of a map that changes both ways,
+        as the mapper's own grid does (``rmr_algos.grid_field``)."""
+        self._data[rows, cols] = np.clip(values, -self.max_distance, self.max_distance)
 
     def nodes_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Flat indices of the nodes nearest world points; points off the lattice are dropped."""

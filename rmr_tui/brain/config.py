@@ -14,7 +14,7 @@ from rmr_algos.planning import PlanConfig
 from rmr_algos.regulator_config import RegulatorConfig
 from rmr_tui.brain.interface import NavigatorKind, TeleopMode
 from rmr_tui.brain.recovery import RecoveryConfig
-from rmr_tui.brain.settings import DEADMAN_TIMEOUT, NAV_SPEED, TELEOP_SPEED, TELEOP_TURN
+from rmr_tui.brain.settings import DEADMAN_TIMEOUT, NAV_SPEED, OWN_MAP, TELEOP_SPEED, TELEOP_TURN
 from rmr_tui.link.peer import ARC_CHOICES, ArcChoice
 
 __all__ = ["BrainConfig", "TeleopMode", "TELEOP_MODES"]
@@ -49,6 +49,7 @@ class BrainConfig:
     navigator: NavigatorKind = "planner"
     replan: bool = True  # plan again when something the map did not have blocks the path
     localise: bool = True  # with a known map, correct the odometry by matching scans to it
+    localise_own_map: bool = OWN_MAP.default  # with none (and localise), match scans to the map being built
     localise_every_scans: int = 2  # 5 Hz on a 10 Hz lidar: the drift it corrects is slow
     localise_max_turn_rate: float = 0.5  # rad/s; faster, a scan's sweep smears (as for mapping)
     scan_timeout_s: float = 0.6  # a navigation pauses after this long without a scan (3 at 5 Hz)

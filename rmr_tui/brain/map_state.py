@@ -18,6 +18,7 @@ from rmr_algos.localisation import MapLocaliser
 from rmr_algos.mapio import MapFormatError, save_map
 from rmr_algos.mapping import PAUSE_LIMIT, PAUSE_TURNING, Mapper, scan_to_world
 from rmr_algos.odometry import Pose
+from rmr_algos.own_map import OwnMapLocaliser
 from rmr_tui.brain.config import BrainConfig
 from rmr_tui.brain.interface import MappingState, Refusal, Result
 from rmr_tui.brain.known_map import KnownMap, load_known_map
@@ -35,10 +36,14 @@ class MapState:
     """Grid, mapper, localiser, trail and scan hits of one session."""
 
     def __init__(self, config: BrainConfig, grid: OccupancyGrid | None, localiser: MapLocaliser | None) -> None:
+        """``grid`` None: no map is given, so mapping starts from scratch and (unless
+        ``config`` says not to) the pose is matched against the map being built."""
         self.config = config
         start = config.start
         if grid is None:
             grid = OccupancyGrid.around(start.x, start.y, resolution=config.map_resolution_m)
+            if localiser is None and config.localise and config.localise_own_map:
+                localiser = OwnMapLocaliser(config.localiser)
         self.mapper = Mapper(grid, config.mapping)
         self.localiser = localiser
         self.turn_rate = 0.0  # rad/s, from the gyro: a fast turn smears a scan
@@ -119,6 +124,6 @@ class MapState:
         if isinstance(known, str):
             return Result.refused(Refusal.MAP_FILE, known)
         self.mapper.grid = known.grid
-        if self.config.localise:
-            self.localiser = MapLocaliser(known.field, self.config.localiser)
+        # The given map replaces the one built so far, and with it the own map's localiser.
+        self.localiser = MapLocaliser(known.field, self.config.localiser) if self.config.localise else None
         return Result.ok(f"map loaded: {path}")

@@ -14,7 +14,7 @@ from rmr_algos.kinematics import MAX_ANGULAR_SPEED_RAD_S, MAX_LINEAR_SPEED_M_S
 from rmr_algos.regulator_config import RegulatorConfig
 
 __all__ = ["Number", "SettingError", "TELEOP_SPEED", "TELEOP_TURN", "DEADMAN_TIMEOUT", "NAV_SPEED",
-           "RUN_TIMEOUT", "CONNECT_TIMEOUT", "PROBE_SECONDS", "SCAN_RATE", "LIDAR_RECORDS"]
+           "RUN_TIMEOUT", "CONNECT_TIMEOUT", "PROBE_SECONDS", "SCAN_RATE", "LIDAR_RECORDS", "Switch", "OWN_MAP"]
 
 
 class SettingError(ValueError):
@@ -50,6 +50,19 @@ class Number:
         return value
 
 
+@dataclass(frozen=True)
+class Switch:
+    """An on/off setting: ``default``; ``flag`` names its CLI pair (``--flag/--no-flag``)."""
+
+    default: bool
+    flag: str
+    about: str
+
+    @property
+    def help(self) -> str:
+        return f"{self.about} (default: {'on' if self.default else 'off'})."
+
+
 TELEOP_SPEED = Number(0.3, 0.0, MAX_LINEAR_SPEED_M_S, "m/s", "Teleop speed limit (the base allows 0.7)",
                       open_low=True)
 TELEOP_TURN = Number(1.5, 0.0, MAX_ANGULAR_SPEED_RAD_S, "rad/s",
@@ -62,3 +75,5 @@ CONNECT_TIMEOUT = Number(5.0, 0.5, 120.0, "s", "With --robot: give up when it do
 PROBE_SECONDS = Number(3.0, 0.1, 600.0, "s", "How long to listen")
 SCAN_RATE = Number(10.0, 0.5, 20.0, "Hz", "Lidar scans per second (robot 10, course 5)")
 LIDAR_RECORDS = Number(360, 1, 1000, "", "Lidar records per scan (robot 360; the course simulator has its own)")
+OWN_MAP = Switch(True, "own-map", "With no map given, localise by matching scans to the map being built "
+                 "(bounds the odometry's drift); --no-own-map drives on odometry alone")
