@@ -30,20 +30,17 @@ from enum import StrEnum
 import numpy as np
 
 from rmr_algos.bug_config import BugConfig
+from rmr_algos.bug_drive import BugDrive
 from rmr_algos.bug_episode import Episode, run_limit
-from rmr_algos.bug_follow import Command, arc_free_length, speed_limit, steer, wall_command
+from rmr_algos.bug_follow import Command, wall_command
 from rmr_algos.bug_graph import LEFT, RIGHT, Node, best_node, blocking_hit, choose_side
 from rmr_algos.bug_scan import SeenBoundary, in_free_space, to_robot
 from rmr_algos.bug_view import ScanView, boundary_distance, read_scan
-from rmr_algos.control import PositionRegulator, RegulatorConfig, ramp_toward
-from rmr_algos.geometry import wrap_angle
 from rmr_algos.transform import Pose
 
 __all__ = ["BugState", "BugConfig", "Transition", "TangentBug", "LEFT", "RIGHT"]
 
 MAX_TRANSITIONS_PER_STEP = 4  # a step may chain a few transitions, never loop in them
-STALL_SPEED_M_S = 0.05  # held below this by the speed limit counts as blocked
-SPEED_BUFFER_M = 0.05  # the speed limit's stop comes this much early (scan age, link delay)
 STANDOFF_REACH_M = 1.5  # a blocking hit farther than this is not driven to: its boundary's nearest is
 STEADY_TURN_RAD_S = 0.6  # a scan taken turning faster is smeared (0.7 deg per 20 ms of delay)
 EMPTY_POINTS = np.zeros((0, 2))
@@ -93,15 +90,7 @@ class TangentBug:
         self._trusted: ScanView | None = None  # the latest scan taken while turning slowly
         self._fresh = False  # a scan came since the last step
         self._steady = True  # ... taken while turning slowly
-        self._regulator = PositionRegulator(RegulatorConfig(
-            max_speed=config.max_speed, max_turn=config.max_turn,
-            goal_tolerance=config.goal_tolerance,
-            near_radius=max(RegulatorConfig.near_radius, config.goal_tolerance),
-            pass_tolerance=max(RegulatorConfig.pass_tolerance, config.goal_tolerance),
-            arc_turn_limit=math.pi))  # the bug steers its own arcs round what it sees
-        self._ramp = (RegulatorConfig.ramp_fraction, RegulatorConfig.brake_fraction)
-        self._v = 0.0
-        self._omega = 0.0
+        self.drive = BugDrive(config)  # the commands: ramped, limited by the arc ahead
         self._time = 0.0
         self._start_distance = math.inf
         self._last_xy: tuple[float, float] | None = None
@@ -109,8 +98,6 @@ class TangentBug:
         self._h_min = math.inf  # the least heuristic distance of this motion to goal
         self._endpoint: Node | None = None  # the endpoint headed for
         self._leave_point = self.goal  # leaving the boundary: the free point made for
-        self._blocked_s = 0.0
-        self._escape = 1.0  # held up: the way to turn in place (+1 left)
         self._episode: Episode | None = None
         self._handlers: dict[BugState, Callable[[Pose, float, float], Command | None]] = {
             BugState.GO_TO_GOAL: self._motion_to_goal,
@@ -169,7 +156,7 @@ class TangentBug:
         self.view = read_scan(pose, angles, ranges, valid, self.goal, self.config, self.seen)
         self.scans += 1
         self._fresh = True
-        self._steady = abs(self._omega) <= STEADY_TURN_RAD_S
+        self._steady = abs(self.drive.omega) <= STEADY_TURN_RAD_S
         if self._steady:
             self._trusted = self.view
 
@@ -197,7 +184,7 @@ class TangentBug:
                     break
             self._fresh = False
         self.time_in_state[state.value] += dt
-        return command if command is not None else self._ramped(0.0, 0.0)  # stopped, or blind
+        return command if command is not None else self.drive.ramped(0.0, 0.0)  # stopped, or blind
 
     # ---- transitions ----
 
@@ -205,14 +192,13 @@ class TangentBug:
         self.transitions.append(Transition(self._time, self.state, to, reason))
         if to is BugState.GO_TO_GOAL:
             # The regulator takes over from the velocity being driven, not from a stop.
-            self._regulator.reset()
-            self._regulator.v, self._regulator.omega = self._v, self._omega
+            self.drive.hand_over()
         if to is BugState.LEAVE_WALL and self._trusted is not None:
             self._leave_point = _xy_of(self._trusted.reach_point)
         if to in (BugState.REACHED, BugState.FAILED):
             self.reason = reason
             self.target = None
-        self._blocked_s = 0.0
+        self.drive.blocked_s = 0.0
         self.state = to
 
     # ---- motion to goal ----
@@ -244,20 +230,20 @@ class TangentBug:
         self.target = node.point
         self._endpoint = None if node.is_goal else node
         if node.is_goal:
-            v, omega = self._regulator.step(pose, self.goal, dt, final=True)
-            if self._regulator.arrived:
+            v, omega = self.drive.regulator.step(pose, self.goal, dt, final=True)
+            if self.drive.regulator.arrived:
                 self._go(BugState.REACHED, f"stopped {100.0 * distance:.1f} cm from the goal")
-                return self._held(0.0, 0.0)
-            self._regulator.v = v = self._limited(v, omega, dt, distance)
-            command = self._held(v, omega)
+                return self.drive.held(0.0, 0.0)
+            self.drive.regulator.v = v = self.drive.limited(v, omega, dt, self._local, distance)
+            command = self.drive.held(v, omega)
         else:
-            command = self._towards(pose, node.point, dt)
-        if self._blocked_s > c.stall_time:
+            command = self.drive.towards(pose, node.point, dt, self._local)
+        if self.drive.blocked_s > c.stall_time:
             if node.is_goal and distance < c.blocked_goal_radius:  # as near as the walls allow
                 self._go(BugState.REACHED, f"stopped {100.0 * distance:.1f} cm from the goal: a wall "
                          f"within {100 * c.stop_margin:.0f} cm of the body bars the rest")
-                return self._ramped(0.0, 0.0)
-            return self._to_boundary(pose, distance, f"held up {self._blocked_s:.1f} s by "
+                return self.drive.ramped(0.0, 0.0)
+            return self._to_boundary(pose, distance, f"held up {self.drive.blocked_s:.1f} s by "
                                      "something in the way")
         return command
 
@@ -337,13 +323,13 @@ class TangentBug:
                 return None
         if not (ep.engaged or at_wall):
             self.target = ep.standoff
-            return self._towards(pose, ep.standoff, dt)
+            return self.drive.towards(pose, ep.standoff, dt, self._local)
         self.target = None
         v, omega = wall_command(self._local, ep.side, c, wall, *ep.wall(c))
-        v = self._limited(v, omega, dt)
-        if self._blocked_s > 0.0:  # held up: turn in place from what is in the way
-            omega = self._escape * c.max_turn / 2.0
-        return self._ramped(v, omega)
+        v = self.drive.limited(v, omega, dt, self._local)
+        if self.drive.blocked_s > 0.0:  # held up: turn in place from what is in the way
+            omega = self.drive.escape * c.max_turn / 2.0
+        return self.drive.ramped(v, omega)
 
     # ---- leaving the boundary ----
 
@@ -362,11 +348,11 @@ class TangentBug:
                     return self._to_boundary(pose, distance, "lost the free space nearer the goal "
                                              f"than d_followed ({view.d_reach:.2f} m now)")
                 self._leave_point = _xy_of(view.reach_point)
-        if self._blocked_s > c.stall_time:  # a local minimum short of it: a boundary afresh
-            return self._to_boundary(pose, distance, f"held up {self._blocked_s:.1f} s on the way to "
+        if self.drive.blocked_s > c.stall_time:  # a local minimum short of it: a boundary afresh
+            return self._to_boundary(pose, distance, f"held up {self.drive.blocked_s:.1f} s on the way to "
                                      "the free space nearer the goal")
         self.target = self._leave_point
-        return self._towards(pose, self._leave_point, dt)
+        return self.drive.towards(pose, self._leave_point, dt, self._local)
 
     # ---- limits ----
 
@@ -389,38 +375,6 @@ class TangentBug:
             if ep is not None and ep.engaged and self.state is BugState.FOLLOW_WALL:
                 ep.length += moved
         self._last_xy = here
-
-    def _towards(self, pose: Pose, point: tuple[float, float], dt: float) -> Command:
-        c = self.config
-        error = wrap_angle(math.atan2(point[1] - pose.y, point[0] - pose.x) - pose.theta)
-        v, omega = steer(error, c.max_speed, c.k_heading, c.max_turn)
-        return self._ramped(self._limited(v, omega, dt), omega)
-
-    def _limited(self, v: float, omega: float, dt: float, to_go: float = math.inf) -> float:
-        """``v`` capped so that the robot can stop before its body comes within ``stop_margin``
-        of a hit along the arc it drives (no cap if the arc is free for the ``to_go`` metres
-        left to a stop); being held back counts towards a stall."""
-        c = self.config
-        arc = arc_free_length(self._local, v, omega, c.stop_radius)
-        limit = math.inf if arc.free >= to_go else speed_limit(arc.free, SPEED_BUFFER_M, c.brake_decel)
-        held = v > 0.0 and limit < STALL_SPEED_M_S  # wants to move, may not
-        if held and self._blocked_s == 0.0:  # turn from what is in the way, one way until free
-            self._escape = -math.copysign(1.0, float(self._local[arc.blocker, 1]))
-        self._blocked_s = self._blocked_s + dt if held else 0.0
-        return min(v, limit)
-
-    def _held(self, v: float, omega: float) -> Command:
-        """A command from the regulator (already ramped): remember it as the one driven."""
-        self._v, self._omega = v, omega
-        return v, omega
-
-    def _ramped(self, v: float, omega: float) -> Command:
-        """A command of the navigator's own laws, ramped as the regulator ramps its own."""
-        c = self.config
-        up, down = self._ramp
-        self._v = ramp_toward(self._v, v, up * c.max_speed, down * c.max_speed)
-        self._omega = ramp_toward(self._omega, omega, up * c.max_turn, down * c.max_turn)
-        return self._v, self._omega
 
 
 def _xy_of(point: np.ndarray) -> tuple[float, float]:

@@ -47,7 +47,7 @@ __all__ = ["PlanConfig", "PlanResult", "plan", "inflate", "costs", "path_clear",
 Planner = Literal["floodfill", "astar"]
 PLANNERS: tuple[str, ...] = ("floodfill", "astar")
 START_SNAP_M = 0.3  # a robot that drifted into the lethal band may still leave it
-GOAL_SNAP_M = 0.1  # a clicked goal near a wall moves a little, never through the wall
+GOAL_SNAP_M = 0.15  # a clicked goal near a wall moves a little, never through the wall (see docs)
 _MS_PER_S = 1000.0
 
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from importlib import resources
 from pathlib import Path
 from typing import Protocol
 
@@ -32,7 +33,19 @@ __all__ = ["World", "SimWorld", "WorldFormatError", "parse_world", "load_world",
 
 MIN_POINTS = 2  # a 2-point polygon is a single wall segment
 MIN_FLOOR_M2 = 0.01  # an outer wall enclosing less than 10 x 10 cm is a mistake
-DEFAULT_WORLD = Path(__file__).resolve().parent.parent / "maps" / "arena.txt"
+DEFAULT_WORLD_NAME = "arena.txt"
+
+
+def shipped_maps() -> Path:
+    """The maps that come with rmr-tui: the wheel's copy (the data package ``sims.maps``),
+    or the top-level ``maps/`` of a checkout (an editable install or the source tree)."""
+    installed = Path(str(resources.files("sims"))) / "maps"
+    if (installed / DEFAULT_WORLD_NAME).is_file():
+        return installed
+    return Path(__file__).resolve().parent.parent / "maps"
+
+
+DEFAULT_WORLD = shipped_maps() / DEFAULT_WORLD_NAME
 
 WorldFormatError = MapFormatError  # a malformed world: ``FILE:LINE: what is wrong``
 PARALLEL_EPS = 1e-12  # |cross(ray, segment)| below this: the ray runs along the segment

@@ -60,8 +60,8 @@ def test_convert_never_overwrites_its_source_and_asks_before_another_file(
 
 def test_show_prints_a_braille_picture_that_fits(capsys: pytest.CaptureFixture[str]) -> None:
     assert run(["map", "show", ARENA, "--width", "60"]) == 0
-    header, *picture = capsys.readouterr().out.splitlines()
-    assert "122 x 143 cells of 0.05 m" in header
+    header, *picture, legend = capsys.readouterr().out.splitlines()
+    assert "122 x 143 cells of 0.05 m" in header and "wall" in legend
     assert 20 <= len(picture) <= 60
     assert max(len(line) for line in picture) <= 60
     assert sum(ord(ch) in BRAILLE and ch != "\u2800" for line in picture for ch in line) > 300

@@ -27,12 +27,14 @@ WORLDS = Path(__file__).resolve().parents[1] / "maps" / "worlds"
 
 
 def test_without_a_map_the_session_localises_on_its_own_map_unless_told_not_to() -> None:
-    assert isinstance(MapState(BrainConfig(), None, None).localiser, OwnMapLocaliser)
-    assert MapState(BrainConfig(localise_own_map=False), None, None).localiser is None
+    assert isinstance(MapState(BrainConfig(navigator="bug"), None, None).localiser, OwnMapLocaliser)
+    assert MapState(BrainConfig(), None, None).localiser is None  # the planner: only when asked
+    assert isinstance(MapState(BrainConfig(localise_own_map=True), None, None).localiser, OwnMapLocaliser)
+    assert MapState(BrainConfig(navigator="bug", localise_own_map=False), None, None).localiser is None
     assert MapState(BrainConfig(localise=False), None, None).localiser is None
     given = load_known_map(WORLDS / "l-room.txt", 0.05)
     assert MapState(BrainConfig(), given.grid, None).localiser is None  # a map, localising off
-    state = MapState(BrainConfig(), None, None)
+    state = MapState(BrainConfig(navigator="bug"), None, None)
     state.adopt(given, "l-room.txt")  # a map loaded replaces the own map and its localiser
     assert type(state.localiser) is MapLocaliser
 

@@ -65,7 +65,10 @@ def test_no_answer_is_one_line_naming_the_silent_streams() -> None:
 
     message = asyncio.run(body())
     assert message.startswith("no answer from 127.0.0.1:") and "(base) and 127.0.0.1:" in message
-    assert message.endswith("(lidar) within 1 s")
+    assert "(lidar) within 1 s, listening on UDP " in message  # the ports it tried, both ways
+    for hint in ("robot and its bridge are on", "127.0.0.1 is its address", "--base-port", "firewall",
+                 "rmr-tui probe --robot 127.0.0.1"):
+        assert hint in message, hint
 
 
 def test_the_command_says_no_answer_and_exits_1() -> None:

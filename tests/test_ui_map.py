@@ -40,6 +40,7 @@ from rmr_tui.ui.lidar_view import LidarView
 from rmr_tui.ui.map_view import MapView
 from rmr_tui.ui.panels import LinkPanel, PosePanel, StatusLine
 from rmr_tui.ui.prompt import EntryError, Prompt, parse_points
+from rmr_tui.ui.words import planner_words
 from rmr_tui.wiring import System, simulated_system
 
 SIZE = (80, 24)
@@ -314,14 +315,12 @@ def test_a_click_on_the_map_sets_the_goal_under_the_pointer_then_p_goes_and_esca
             pose = system.session.snapshot().pose
             s = view.m_per_dot
             # Aim 1 m east of the robot: the content cell there, then the widget offset (+ border).
-            col = int((1.0 / s + view.dot_width / 2) // DOTS_PER_CELL_X)
-            row = int((view.dot_height / 2) // DOTS_PER_CELL_Y)
+            col, row = view.to_cell(pose.x + 1.0, pose.y)
             await pilot.click(MapView, offset=(col + 1, row + 1))
             await pilot.pause()
             goal = system.session.snapshot().nav.goal
             assert goal is not None
-            expected_x = pose.x + ((col + 0.5) * DOTS_PER_CELL_X - view.dot_width / 2) * s
-            expected_y = pose.y - ((row + 0.5) * DOTS_PER_CELL_Y - view.dot_height / 2) * s
+            expected_x, expected_y = view.cell_centre_world(col, row)
             assert abs(goal[0] - expected_x) <= s and abs(goal[1] - expected_y) <= s
             assert abs(goal[0] - (pose.x + 1.0)) <= DOTS_PER_CELL_X * s  # within the clicked cell
             assert system.session.snapshot().nav.phase is NavPhase.IDLE  # a click only sets it
@@ -364,7 +363,7 @@ def test_m_toggles_mapping_and_r_cycles_the_planner():
             before = system.session.snapshot().nav.planner
             await pilot.press("r")
             after = system.session.snapshot().nav.planner
-            assert after != before and after in app.query_one(PosePanel).text
+            assert after != before and planner_words(after) in app.query_one(PosePanel).text
             await pilot.press("r")
             assert system.session.snapshot().nav.planner == before
     asyncio.run(run())
@@ -379,7 +378,7 @@ def test_ctrl_s_saves_the_map_where_typed_and_o_opens_it_again(tmp_path):
             await settle(pilot, system, 0.5)  # a few scans mapped
             await pilot.press("ctrl+s")
             prompt = app.query_one(Prompt)
-            assert prompt.is_open and prompt.input.value == "map.yaml"  # the default offered
+            assert prompt.is_open and prompt.input.value.startswith("map-")  # a fresh name offered
             await paste_in_prompt(pilot, str(target))
             await pilot.press("enter")
             await pilot.pause()
@@ -459,28 +458,29 @@ def test_pan_zoom_and_follow_keys_move_the_map_view():
         async with app.run_test(size=SIZE) as pilot:
             map_view = app.query_one(MapView)
             assert map_view.follow
-            pose = system.session.snapshot().pose
-            assert map_view.centre == (pose.x, pose.y)
+            start = map_view.centre  # following: the whole map, the robot in it
             scale = map_view.m_per_dot
             await pilot.press("l")
             assert not map_view.follow
-            assert map_view.centre[0] > pose.x and map_view.centre[1] == pose.y
+            assert map_view.centre[0] > start[0] and map_view.centre[1] == start[1]
             await pilot.press("k", "k")
-            assert map_view.centre[1] > pose.y
+            assert map_view.centre[1] > start[1]
             assert "centre" in map_view.border_subtitle
             await pilot.press("h", "j", "j")
-            assert map_view.centre == pytest.approx((pose.x, pose.y))
+            assert map_view.centre == pytest.approx(start)
             await pilot.press("right_square_bracket")
             assert map_view.m_per_dot < scale
             await pilot.press("left_square_bracket", "left_square_bracket")
             assert map_view.m_per_dot > scale
             assert f"{map_view.m_per_dot * DOTS_PER_CELL_X:g} m/char" in map_view.border_title
+            await pilot.press("right_square_bracket", "right_square_bracket", "right_square_bracket")
             await pilot.press("f")
-            assert map_view.follow and map_view.centre == (pose.x, pose.y)
+            assert map_view.follow
             await pilot.press("w")
-            await settle(pilot, system, 1.0)
-            pose = system.session.snapshot().pose
-            assert map_view.centre == (pose.x, pose.y)  # following the robot as it drives
+            for _ in range(4):
+                await settle(pilot, system, 1.0)
+                pose = system.session.snapshot().pose
+                assert map_view.transform.to_cell(pose.x, pose.y) is not None  # the robot stays in view
             await pilot.press("space")
     asyncio.run(run())
 
@@ -517,8 +517,8 @@ def test_every_panel_and_every_key_fit_on_screen(size):
                 assert region.bottom <= status.y  # the whole side column is above the status
             keys = app.query_one(KeyBar)
             assert keys.region.bottom <= size[1]
-            for word in ("Drive", "Stop", "Goal", "Nav", "Go", "Cancel", "Bug", "Map", "Save",
-                         "Open", "Pan", "Zoom", "Follow", "View", "Planner", "Quit"):
+            for word in ("Drive", "Stop", "Speed", "Go to", "Go: planner", "Plan+go", "Use bug", "Mapping off",
+                         "Save", "Open", "Free view", "Log", "Help", "Quit"):
                 assert word in keys.text
             assert all(len(line) <= size[0] for line in keys.text.splitlines())
             assert "nav" in app.query_one(PosePanel).text

@@ -17,6 +17,7 @@ from rmr_tui.brain.known_map import load_known_map
 from rmr_tui.ui.app import RmrApp
 from rmr_tui.ui.map_view import MapView
 from rmr_tui.ui.panels import NAV_STATE_LEAD, PosePanel, StatusLine, nav_text
+from rmr_tui.ui.words import planner_words
 from rmr_tui.wiring import System, simulated_system
 from sims.world import DEFAULT_WORLD
 
@@ -73,7 +74,7 @@ def test_n_goes_with_the_planner_and_the_panel_counts_time_and_distance_down():
             snap = system.session.snapshot()
             assert snap.nav.phase is NavPhase.FOLLOWING
             goal_line, nav_line, state_line = nav_lines(app)
-            assert "planner" in nav_line and snap.nav.planner in nav_line
+            assert "planner" in nav_line and planner_words(snap.nav.planner) in nav_line
             assert "0.0 s" in nav_line
             assert f"{snap.nav.goal_distance_m:.2f} m" in goal_line
             assert "following" in state_line and "0 replans" in state_line
@@ -89,7 +90,7 @@ def test_n_goes_with_the_planner_and_the_panel_counts_time_and_distance_down():
             await pilot.pause()
             snap = system.session.snapshot()
             assert snap.nav.phase is NavPhase.IDLE and snap.nav.elapsed_s is None
-            assert nav_lines(app)[1].endswith("—")  # no navigation: no time
+            assert nav_lines(app)[1] == "nav  next: planner A*"  # no navigation: no time
     asyncio.run(run())
 
 
@@ -164,7 +165,7 @@ def test_nav_text_when_idle_with_no_goal_shows_dashes_and_no_replans():
     snap = system.session.snapshot()
     goal, nav, state = nav_text(snap).plain.splitlines()
     assert goal.startswith("goal —") and " m " not in goal
-    assert nav.startswith("nav  planner") and nav.endswith("—")
+    assert nav == "nav  next: planner A*"
     assert state == NAV_STATE_LEAD + "idle"  # no replan count without a navigation
 
 

@@ -116,7 +116,7 @@ def test_speed_step_mode_and_zoom_keys():
             await pilot.press("t")
             mode = system.session.snapshot().teleop_mode
             assert mode != before.teleop_mode
-            assert mode in app.query_one(PosePanel).text
+            assert {"latched": "latched", "deadman": "hold"}[mode] in app.query_one(PosePanel).text
             await pilot.press("t")
             assert system.session.snapshot().teleop_mode == before.teleop_mode
             lidar = app.query_one(LidarView)
@@ -238,7 +238,7 @@ def test_bump_latches_a_loud_safety_stop_until_acknowledged_with_c():
             status = app.query_one(StatusLine)
             assert status.has_class("alarm")
             assert status.text.startswith(" SAFETY STOP: bumper")
-            assert "press c to acknowledge" in status.text
+            assert "press c" in status.text
             assert "ACTIVE" not in status.text
             assert recorder.base_controls()[-1] == STOP
             await pilot.press("w")  # refused while latched
@@ -333,7 +333,11 @@ def test_silent_robot_over_real_udp_names_its_address_and_the_runner_keeps_tryin
                     message = app.query_one(LidarView).message
                     assert message[0] == f"no data from 127.0.0.1:{base_port} yet"
                     assert "still trying" in message[1]
+                    assert f"127.0.0.1:{lidar_port}" in message[1]  # the lidar's own port too
+                    assert f"127.0.0.1:{lidar_port}" in app.query_one(LidarView).border_subtitle
                     assert f"127.0.0.1:{lidar_port}" in app.query_one(LinkPanel).text
+                    status = app.query_one(StatusLine).text
+                    assert "ready" not in status and f"waiting for the robot at 127.0.0.1:{base_port}" in status
                     await pilot.press("q")
                 # The robot's port got the greeting and, on quit, the final stops.
                 silent[0].settimeout(0.2)

@@ -98,3 +98,24 @@ def test_navigating_round_a_box_the_map_lacks(snap_compare, size):
     system.session.set_goal(*BOX_GOAL)
     app = RmrApp(system.session)
     assert snap_compare(app, terminal_size=size, run_before=driven(system, ("n", "m"), 2.0))
+
+
+def test_help_screen(snap_compare):
+    """``?``: every key by group with what it does now, over the console."""
+    system = started()
+    app = RmrApp(system.session)
+    assert snap_compare(app, terminal_size=(80, 24), run_before=driven(system, ("question_mark",), 0.2))
+
+
+def test_message_log_after_a_goal(snap_compare):
+    """``e``: the messages with their times, a navigation's end among them."""
+    system = started()
+    app = RmrApp(system.session)
+
+    async def run_before(pilot) -> None:
+        await going_to(system, "1.2 0.5", 6.0)(pilot)
+        await pilot.press("m", "m", "e")
+        pilot.app.refresh_frame()
+        await pilot.pause()
+
+    assert snap_compare(app, terminal_size=(120, 40), run_before=run_before)

@@ -49,7 +49,7 @@ class BrainConfig:
     navigator: NavigatorKind = "planner"
     replan: bool = True  # plan again when something the map did not have blocks the path
     localise: bool = True  # with a known map, correct the odometry by matching scans to it
-    localise_own_map: bool = OWN_MAP.default  # with none (and localise), match scans to the map being built
+    localise_own_map: bool | None = OWN_MAP.default  # with no map: match scans to the map being built (None: bug only)
     localise_every_scans: int = 2  # 5 Hz on a 10 Hz lidar: the drift it corrects is slow
     localise_max_turn_rate: float = 0.5  # rad/s; faster, a scan's sweep smears (as for mapping)
     scan_timeout_s: float = 0.6  # a navigation pauses after this long without a scan (3 at 5 Hz)

@@ -32,6 +32,16 @@ NO_HITS = np.zeros((0, 2))
 _PAUSES = {PAUSE_TURNING: MappingState.PAUSED_TURNING, PAUSE_LIMIT: MappingState.PAUSED_LIMIT}
 
 
+def own_map_wanted(config: BrainConfig) -> bool:
+    """Whether, with no map, scans are matched to the map being built: as set, or (None) with
+    the bug navigator, whose long runs drift 6-40 cm on odometry alone. The own map knows its
+    walls only to half a cell, and a short run, or one standing still on a noiseless
+    simulator, slides up to 2.5 cm per axis on it (docs/algorithms.md)."""
+    if config.localise_own_map is not None:
+        return config.localise_own_map
+    return config.navigator == "bug"
+
+
 class MapState:
     """Grid, mapper, localiser, trail and scan hits of one session."""
 
@@ -42,7 +52,7 @@ class MapState:
         start = config.start
         if grid is None:
             grid = OccupancyGrid.around(start.x, start.y, resolution=config.map_resolution_m)
-            if localiser is None and config.localise and config.localise_own_map:
+            if localiser is None and config.localise and own_map_wanted(config):
                 localiser = OwnMapLocaliser(config.localiser)
         self.mapper = Mapper(grid, config.mapping)
         self.localiser = localiser

@@ -24,6 +24,8 @@ __all__ = ["NavigationRunner"]
 
 Velocity = tuple[float, float]
 ZERO: Velocity = (0.0, 0.0)
+NAVIGATOR_WORDS: dict[NavigatorKind, str] = {"planner": "the planner", "bug": "the tangent bug (no map)"}
+PLANNER_WORDS: dict[str, str] = {"astar": "A*", "floodfill": "flood fill"}  # for people, not the config
 
 
 class NavigationRunner:
@@ -46,13 +48,13 @@ class NavigationRunner:
 
     def cycle_navigator(self) -> Result:
         self.navigator = NAVIGATORS[(NAVIGATORS.index(self.navigator) + 1) % len(NAVIGATORS)]
-        self.say(f"navigator: {self.navigator}")
+        self.say(f"navigator: {NAVIGATOR_WORDS[self.navigator]} (g and n go with it; p always plans)")
         return Result.ok(self.navigator)
 
     def cycle_planner(self) -> Result:
         name: PlannerName = PLANNERS[(PLANNERS.index(self.planning.planner) + 1) % len(PLANNERS)]  # type: ignore[assignment]
         self.planning = replace(self.planning, planner=name)
-        self.say(f"planner: {name}")
+        self.say(f"planner: {PLANNER_WORDS.get(name, name)}")
         return Result.ok(name)
 
     # ---- life cycle ----
@@ -151,13 +153,14 @@ class NavigationRunner:
         distance = math.hypot(goal[0] - pose.x, goal[1] - pose.y) if goal is not None else None
         if navigation is None:
             return NavStatus(IDLE, self.navigator, self.planning.planner, goal=goal, goal_distance_m=distance,
-                             last=self.outcome)
+                             last=self.outcome, chosen=self.navigator)
         goals = navigation.goals
         return NavStatus(
             progress=navigation.progress(), navigator=self.kind, planner=self.planning.planner,
             paused_because=self.paused, goal=goal, goal_distance_m=distance, path=navigation.path,
             tour=tuple(goals) if len(goals) > 1 else (), replans=navigation.replans,
-            elapsed_s=now - self.started if self.started is not None else 0.0, last=self.outcome)
+            elapsed_s=now - self.started if self.started is not None else 0.0, last=self.outcome,
+            chosen=self.navigator)
 
 
 def _going(navigation: Navigation, legs: int) -> str:

@@ -50,7 +50,7 @@ class Session:
         """``grid`` is the map the robot is given (mapping adds to it); ``localiser`` corrects
         the odometry's drift against that map's walls; ``planner`` computes plans (inline
         unless told otherwise: a worker thread in real time)."""
-        events = EventLog()
+        events = EventLog(now=clock.now)
         self.parts = Parts(
             link=link, clock=clock, config=config, events=events,
             odometry=Odometry(config.odometry_mode, config.start), teleop=Teleop(config),
@@ -133,7 +133,7 @@ class Session:
         """Release a safety stop once no bumper, cliff or wheel-drop bit is set."""
         safety = self.parts.guard.safety
         if not safety.latched:
-            return Result.ok("nothing to acknowledge")
+            return self._say(Result.ok("nothing to acknowledge: c clears a safety stop (bumper, cliff, wheel drop)"))
         if safety.acknowledge():
             return self._say(Result.ok("acknowledged"))
         return self._say(Result.refused(Refusal.STILL_ACTIVE, f"still active: {safety.reason}"))
@@ -144,7 +144,8 @@ class Session:
         if refused is not None:
             return self._say(refused)
         self.parts.nav.goal = (float(x), float(y))
-        return self._say(Result.ok(f"goal ({x:.2f}, {y:.2f}) set: n to navigate, p to plan and go"))
+        return self._say(Result.ok(f"goal ({x:.2f}, {y:.2f}) set: n goes with the {self.parts.nav.navigator}, "
+                                   "p plans and goes"))
 
     def go_to(self, x: float, y: float) -> Result:
         """Set the goal and plan and go at once."""
@@ -153,6 +154,14 @@ class Session:
             return self._say(refused)
         self.parts.nav.goal = (float(x), float(y))
         return self.plan_and_go()
+
+    def navigate_to(self, x: float, y: float) -> Result:
+        """Set the goal and go there at once with the chosen navigator (planner or bug)."""
+        refused = _bad_points([(x, y)], "goal")
+        if refused is not None:
+            return self._say(refused)
+        self.parts.nav.goal = (float(x), float(y))
+        return self.navigate()
 
     def navigate(self) -> Result:
         """Go to the goal with the chosen navigator (the planner, or the bug with no map)."""
@@ -261,7 +270,8 @@ class Session:
             feedback=p.link.latest_feedback, scan=p.link.latest_scan, link=p.link.view(now),
             odometry_mode=p.odometry.mode, distance_m=p.odometry.distance_m,
             safety_stops=driver.safety_stops, blocked_events=guard.wheels.events, stop_confirmed=guard.stop_confirmed,
-            events=p.events.recent(), nav=p.nav.status(now, pose), mapping=p.maps.mapping_state(),
+            events=p.events.recent(), log=p.events.log(), uptime_s=p.events.uptime(),
+            nav=p.nav.status(now, pose), mapping=p.maps.mapping_state(),
             grid=p.maps.grid, hits=p.maps.hits(), trail=p.maps.trail(),
         )
 
@@ -276,5 +286,6 @@ def _bad_points(points: list[Point], what: str) -> Result | None:
             return Result.refused(Refusal.BAD_INPUT, f"{what} must be two finite numbers")
         if abs(x) > MAX_COORDINATE_M or abs(y) > MAX_COORDINATE_M:
             return Result.refused(Refusal.BAD_INPUT, f"{what} ({x:g}, {y:g}) is beyond any map: "
-                                                     f"coordinates are metres (within {MAX_COORDINATE_M:g} m)")
+                                                     f"coordinates are metres (within {MAX_COORDINATE_M:g} m): "
+                                                     "did you type centimetres?")
     return None

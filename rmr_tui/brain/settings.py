@@ -52,15 +52,18 @@ class Number:
 
 @dataclass(frozen=True)
 class Switch:
-    """An on/off setting: ``default``; ``flag`` names its CLI pair (``--flag/--no-flag``)."""
+    """An on/off setting: ``default`` (None: decided by the rest of the configuration, as
+    ``auto`` says); ``flag`` names its CLI pair (``--flag/--no-flag``)."""
 
-    default: bool
+    default: bool | None
     flag: str
     about: str
+    auto: str = ""
 
     @property
     def help(self) -> str:
-        return f"{self.about} (default: {'on' if self.default else 'off'})."
+        default = self.auto if self.default is None else ("on" if self.default else "off")
+        return f"{self.about} (default: {default})."
 
 
 TELEOP_SPEED = Number(0.3, 0.0, MAX_LINEAR_SPEED_M_S, "m/s", "Teleop speed limit (the base allows 0.7)",
@@ -75,5 +78,6 @@ CONNECT_TIMEOUT = Number(5.0, 0.5, 120.0, "s", "With --robot: give up when it do
 PROBE_SECONDS = Number(3.0, 0.1, 600.0, "s", "How long to listen")
 SCAN_RATE = Number(10.0, 0.5, 20.0, "Hz", "Lidar scans per second (robot 10, course 5)")
 LIDAR_RECORDS = Number(360, 1, 1000, "", "Lidar records per scan (robot 360; the course simulator has its own)")
-OWN_MAP = Switch(True, "own-map", "With no map given, localise by matching scans to the map being built "
-                 "(bounds the odometry's drift); --no-own-map drives on odometry alone")
+OWN_MAP = Switch(None, "own-map", "With no map given, localise by matching scans to the map being built "
+                 "(bounds the odometry's drift over long runs; a half-cell bias on short ones)",
+                 auto="with the bug navigator")

@@ -8,6 +8,7 @@ import numpy as np
 
 from rmr_algos.grid import OccupancyGrid
 from rmr_algos.odometry import OdometryMode, Pose
+from rmr_tui.brain.events import LogEntry
 from rmr_tui.brain.interface import MappingState, NavStatus, TeleopMode
 from rmr_tui.link.kobuki import Feedback
 from rmr_tui.link.lidar import Scan
@@ -43,6 +44,8 @@ class SessionSnapshot:
     stop_confirmed: bool  # after shutdown: the robot was seen standing still
     blocked_events: int  # times the wheels were found blocked
     events: tuple[str, ...]  # the last few messages, newest last
+    log: tuple[LogEntry, ...]  # the longer history with times (seconds since the session began)
+    uptime_s: float  # seconds since the session began: the log's clock now
     nav: NavStatus
     mapping: MappingState
     grid: OccupancyGrid  # the live map: read it, never change it (its version says when it did)

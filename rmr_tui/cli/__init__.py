@@ -48,6 +48,10 @@ def run(argv: list[str] | None = None) -> int:
     except (BadInput, MapFormatError, OSError) as error:  # WorldFormatError is a MapFormatError
         print(f"rmr-tui: {_one_line(error)}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except UnicodeEncodeError as error:  # an output without UTF-8 (LANG=C) and text beyond it
+        print(f"rmr-tui: this output's encoding ({error.encoding}) cannot show {error.object[error.start:error.end]!a}:"
+              " set a UTF-8 locale (LANG=C.UTF-8) or PYTHONIOENCODING=utf-8", file=sys.stderr)
+        return EXIT_BAD_INPUT
     return result if isinstance(result, int) else 0
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import json
+import sys
 from dataclasses import replace
 from pathlib import Path
 from types import ModuleType
@@ -12,7 +13,7 @@ import typer
 
 from rmr_algos.mapio import check_save_target
 from rmr_algos.odometry import Pose
-from rmr_tui.brain.settings import CONNECT_TIMEOUT, NAV_SPEED, RUN_TIMEOUT
+from rmr_tui.brain.settings import CONNECT_TIMEOUT, NAV_SPEED, OWN_MAP, RUN_TIMEOUT
 from rmr_tui.cli.app import app
 from rmr_tui.cli.options import (
     ARC_HELP,
@@ -30,7 +31,9 @@ from rmr_tui.cli.options import (
     parse_point,
     parse_start,
     port,
+    refuse_simulator_options,
     simulator_world,
+    switch,
 )
 from rmr_tui.headless.trials import Pair, Results, Trial
 from rmr_tui.link.udp import BASE_LOCAL_PORT, BASE_REMOTE_PORT, LIDAR_LOCAL_PORT, LIDAR_REMOTE_PORT
@@ -39,8 +42,12 @@ from sims.world import DEFAULT_WORLD, load_sim_world
 TABLE_WIDTH = 120  # a file or a pipe gets the whole trials table
 
 
-@app.command("run")
+SIMULATOR_ONLY = ("world", "noise", "seed", "sim_like", "realtime")  # what --robot refuses
+
+
+@app.command("run", short_help="Go to a goal, or tour points, with no screen; report.")
 def run_command(
+    ctx: typer.Context,
     goal: str | None = typer.Option(None, help="Goal X,Y in metres (map frame)."),
     tour: bool = typer.Option(False, "--tour", help="Drive through the POINTS given as arguments, mapping on the way."),
     points: list[str] | None = typer.Argument(None, help="With --tour: points X,Y in metres.", show_default=False),
@@ -52,7 +59,8 @@ def run_command(
     navigator: NavigatorKind = typer.Option("planner", help="planner (map, replanning, bug as fallback) or bug."),
     noise: NoisePreset = typer.Option("none", help="The simulator's noise: none, default (a lab Kobuki) or heavy."),
     max_speed: float = number(NAV_SPEED),
-    realtime: bool = typer.Option(False, help="Run the built-in simulator in real time (over the in-process link)."),
+    realtime: bool = typer.Option(False, "--realtime",
+                                  help="Run the built-in simulator in real time (over the in-process link)."),
     timeout: float = number(RUN_TIMEOUT),
     save_map: Path | None = typer.Option(None, help="Save the map built on the way (.txt, .yaml or .pgm)."),
     robot: str | None = typer.Option(None, help="Drive a robot (or any simulator) over UDP in real time."),
@@ -64,11 +72,15 @@ def run_command(
     arc_formula: ArcChoice = typer.Option("auto", help=ARC_HELP),
     sim_like: Persona = typer.Option("robot", help=SIM_LIKE_HELP),
     connect_timeout: float = number(CONNECT_TIMEOUT),
+    own_map: bool | None = switch(OWN_MAP),
     json_output: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
     """Go to a goal (or tour points) with no screen and report; exit 0 when reached, 1 when not."""
     from rmr_tui import wiring
+    from rmr_tui.brain.snapshot import SessionSnapshot
+    from rmr_tui.headless.live_line import LiveLine
     from rmr_tui.headless.run import RunPlan, run_on_robot, run_realtime, run_simulated
+    from rmr_tui.headless.run_progress import PROGRESS_EVERY_S, progress_text
 
     if (goal is None) == (not tour) or (tour and not points) or (points and not tour):
         raise BadInput("give --goal X,Y or --tour X1,Y1 X2,Y2 ... (one of them)")
@@ -78,24 +90,35 @@ def run_command(
         goals = tuple(parse_point(p, "--tour") for p in points or [])
     if sim and robot is not None:
         raise BadInput("--sim and --robot exclude each other: one robot at a time")
+    if robot is not None:
+        refuse_simulator_options(ctx, SIMULATOR_ONLY)
     if save_map is not None:
         check_save_target(save_map)  # before the run: a typo must not cost the map it builds
-    config = navigation_config(planner, navigator, max_speed, arc_formula)
+    config = navigation_config(planner, navigator, max_speed, arc_formula, own_map)
     run_plan = RunPlan(goals=goals, start=parse_start(start), map_path=map_path, world_path=world,
                        timeout_s=timeout, save_map=save_map, seed=seed, noise=noise,
                        connect_timeout_s=connect_timeout, persona=sim_like)
-    if robot is not None:
-        ip = parse_ipv4(robot)
-        ports = wiring.UdpPorts(base_port, lidar_port, local_base_port, local_lidar_port)
-        report = asyncio.run(run_on_robot(run_plan, replace(config, start=run_plan.start), ip, ports))
-    else:
-        simulator_world(world, run_plan.start, sim_like)  # a start in a wall is bad input, not a run
-        report = asyncio.run(run_realtime(run_plan, config)) if realtime else run_simulated(run_plan, config)
+    line = LiveLine(sys.stderr, PROGRESS_EVERY_S)  # on a terminal only: stdout stays the report
+
+    def progress(snap: SessionSnapshot) -> None:
+        line.show(lambda: progress_text(snap))
+
+    try:
+        if robot is not None:
+            ip = parse_ipv4(robot)
+            ports = wiring.UdpPorts(base_port, lidar_port, local_base_port, local_lidar_port)
+            report = asyncio.run(run_on_robot(run_plan, replace(config, start=run_plan.start), ip, ports, progress))
+        else:
+            simulator_world(world, run_plan.start, sim_like)  # a start in a wall is bad input, not a run
+            report = (asyncio.run(run_realtime(run_plan, config, progress)) if realtime
+                      else run_simulated(run_plan, config, progress))
+    finally:
+        line.close()
     typer.echo(report.to_json() if json_output else report.to_text())
     raise typer.Exit(0 if report.reached and not report.map_not_saved else 1)
 
 
-@app.command()
+@app.command(short_help="Many runs in virtual time, in parallel: a table.")
 def trials(
     world: Path = typer.Option(DEFAULT_WORLD, help="The simulator's world, the truth: a course world or any map file."),
     map_path: Path | None = typer.Option(None, "--map", help="The map the robot is given (may be incomplete)."),
@@ -112,6 +135,7 @@ def trials(
     workers: int = typer.Option(0, min=0, max=64, help="Processes (default: one per core)."),
     scheduler: str | None = typer.Option(None, help="Run on a Dask cluster instead: tcp://HOST:PORT of its scheduler."),
     pair_seed: int = typer.Option(0, min=0, help="Seed for --random pairs."),
+    own_map: bool | None = switch(OWN_MAP),
     json_output: bool = typer.Option(False, "--json", help="Print one JSON object (the table goes to stderr)."),
 ) -> None:
     """Many headless runs in virtual time, in parallel: success, time and final error."""
@@ -124,7 +148,7 @@ def trials(
     sources = sum(x for x in (pairs is not None, random_pairs > 0, worlds is not None))
     if sources != 1:
         raise BadInput("give --pairs FILE, --random N or --worlds DIR (one of them)")
-    config = navigation_config(planner, navigator, max_speed, "auto")
+    config = navigation_config(planner, navigator, max_speed, "auto", own_map)
     base = RunPlan(goals=((0.0, 0.0),), start=Pose(), map_path=map_path, world_path=world, timeout_s=timeout,
                    noise=noise)
     settings: dict[str, object] = {"navigator": navigator, "planner": planner, "noise": noise, "seeds": seeds,

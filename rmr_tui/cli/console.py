@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 
 import typer
 
-from rmr_tui.brain.settings import DEADMAN_TIMEOUT, TELEOP_SPEED, TELEOP_TURN
+from rmr_tui.brain.settings import DEADMAN_TIMEOUT, OWN_MAP, TELEOP_SPEED, TELEOP_TURN
 from rmr_tui.cli.app import app
 from rmr_tui.cli.options import (
     ARC_HELP,
@@ -28,7 +28,9 @@ from rmr_tui.cli.options import (
     parse_ipv4,
     parse_start,
     port,
+    refuse_simulator_options,
     simulator_world,
+    switch,
     teleop_config,
 )
 from rmr_tui.exits import EXIT_DEADLINE_S, disarm_watchdog
@@ -40,6 +42,15 @@ if TYPE_CHECKING:
     from rmr_tui.wiring import System
 
 SIGNAL_CODES = 128  # an exit code from here on says a signal ended the console
+SIMULATOR_ONLY = ("world", "noise", "seed", "sim_like")  # what --robot refuses
+
+
+def _show_version(wanted: bool) -> None:
+    if wanted:
+        from rmr_tui import __version__
+
+        typer.echo(f"rmr-tui {__version__}")
+        raise typer.Exit(0)
 
 
 @app.callback(invoke_without_command=True)
@@ -62,11 +73,17 @@ def console(
     seed: int = typer.Option(0, min=0, help="Built-in simulator's random seed."),
     arc_formula: ArcChoice = typer.Option("auto", help=ARC_HELP),
     sim_like: Persona = typer.Option("robot", help=SIM_LIKE_HELP),
-    keymap: Path | None = typer.Option(None, help="Your own keys (TOML; default: ~/.config/rmr-tui/keymap.toml)."),
+    own_map: bool | None = switch(OWN_MAP),
+    keymap: Path | None = typer.Option(None, help="Your own keys, a TOML file (default: keymap.toml in "
+                                                  "~/.config/rmr-tui, when it is there)."),
+    version: bool = typer.Option(False, "--version", is_eager=True, callback=_show_version,
+                                 help="Print the version and exit."),
 ) -> None:
     """Run the console: the TUI on the built-in simulator, or on --robot IP."""
     if ctx.invoked_subcommand is not None:
         return
+    if robot is not None:
+        refuse_simulator_options(ctx, SIMULATOR_ONLY)
     from rmr_algos.planning import warm_up
     from rmr_tui import wiring
     from rmr_tui.clock import MonotonicClock
@@ -78,7 +95,7 @@ def console(
         keys = load_keymap(keymap or default_keymap_path(), required=keymap is not None)
     except KeymapError as error:
         raise BadInput(str(error)) from None
-    config = teleop_config(odometry, teleop, deadman_timeout, max_speed, max_turn, arc_formula)
+    config = teleop_config(odometry, teleop, deadman_timeout, max_speed, max_turn, arc_formula, own_map)
     pose = parse_start(start)
     grid, localiser = given_map(RunPlan(goals=(), start=pose, map_path=map_path), config)
     warm_up()  # compile or load the planner's kernels now, not while the robot drives

@@ -15,24 +15,24 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import typer
 
-from rmr_algos.map_limits import MAX_COORDINATE_M
 from rmr_algos.odometry import OdometryMode, Pose
 from rmr_tui.brain.config import BrainConfig
 from rmr_tui.brain.interface import NavigatorKind, PlannerName, TeleopMode
-from rmr_tui.brain.settings import Number, SettingError
+from rmr_tui.brain.settings import OWN_MAP, Number, SettingError, Switch
+from rmr_tui.headless.limits import heading_problem, point_problem
 from rmr_tui.link.peer import ArcChoice
 
 if TYPE_CHECKING:
     from sims.world import SimWorld
 
 __all__ = ["BadInput", "NoisePreset", "Persona", "number", "port", "parse_ipv4", "parse_start", "parse_point",
-           "simulator_world", "teleop_config", "navigation_config", "ARC_HELP", "SIM_LIKE_HELP", "DEFAULT_START",
-           "ArcChoice", "NavigatorKind", "OdometryMode", "PlannerName", "TeleopMode"]
+           "simulator_world", "refuse_simulator_options", "teleop_config", "navigation_config", "ARC_HELP",
+           "SIM_LIKE_HELP", "DEFAULT_START", "ArcChoice", "NavigatorKind", "OdometryMode", "PlannerName", "TeleopMode"]
 
 NoisePreset = Literal["none", "default", "heavy"]  # sims.noise.PRESETS
 Persona = Literal["robot", "course"]  # sims.persona.PERSONA_NAMES
 DEFAULT_START = "0.5,0.5,0"
-MAX_HEADING_DEG = 360.0
+COMMAND_LINE = "COMMANDLINE"  # Click's ParameterSource for an option the user typed
 ARC_HELP = ("How arcs are sent: vendor (the real Kobuki's firmware), course (the course simulator's), "
             "or auto (course when the peer looks like the course simulator).")
 SIM_LIKE_HELP = ("Who the built-in simulator pretends to be: robot (a lab Kobuki behind its bridge) or course "
@@ -41,6 +41,12 @@ SIM_LIKE_HELP = ("Who the built-in simulator pretends to be: robot (a lab Kobuki
 
 class BadInput(Exception):
     """A user mistake: printed as one line, exit code 2."""
+
+
+def switch(setting: Switch) -> Any:
+    """A typer ``--flag/--no-flag`` option for ``setting``: its default and help."""
+    return typer.Option(setting.default, f"--{setting.flag}/--no-{setting.flag}", help=setting.help,
+                        show_default=False)
 
 
 def number(setting: Number, *names: str) -> Any:
@@ -70,17 +76,18 @@ def parse_ipv4(text: str) -> str:
     return str(address)
 
 
-def parse_start(text: str) -> Pose:
+def parse_start(text: str, option: str = "--start") -> Pose:
     """`X,Y,DEG` in metres and degrees (DEG optional)."""
     try:
         numbers = [float(p) for p in text.split(",")]
     except ValueError:
         numbers = []
     if len(numbers) not in (2, 3) or not all(math.isfinite(n) for n in numbers):
-        raise BadInput(f"--start: expected X,Y,DEG in metres and degrees, got {text!r}")
-    _check_metres(numbers[0], numbers[1], "--start", text)
-    if len(numbers) == 3 and abs(numbers[2]) > MAX_HEADING_DEG:
-        raise BadInput(f"--start: the heading is in degrees, -{MAX_HEADING_DEG:g}..{MAX_HEADING_DEG:g}; got {text!r}")
+        raise BadInput(f"{option}: expected X,Y,DEG in metres and degrees, got {text!r}")
+    _check_metres(numbers[0], numbers[1], option, text)
+    problem = heading_problem(numbers[2]) if len(numbers) == 3 else None
+    if problem is not None:
+        raise BadInput(f"{option}: {problem}; got {text!r}")
     heading = math.radians(numbers[2]) if len(numbers) == 3 else 0.0
     return Pose(numbers[0], numbers[1], heading)
 
@@ -99,8 +106,25 @@ def parse_point(text: str, option: str) -> tuple[float, float]:
 
 def _check_metres(x: float, y: float, option: str, text: str) -> None:
     """A point no map can hold (1e308, or centimetres typed for metres far out) is refused."""
-    if abs(x) > MAX_COORDINATE_M or abs(y) > MAX_COORDINATE_M:
-        raise BadInput(f"{option}: X,Y are metres, within {MAX_COORDINATE_M:g} m of the map's zero; got {text!r}")
+    problem = point_problem(x, y)
+    if problem is not None:
+        raise BadInput(f"{option}: {problem}; got {text!r}")
+
+
+def refuse_simulator_options(ctx: typer.Context, names: tuple[str, ...]) -> None:
+    """With --robot the robot is the world: a simulator-only option given on the command line
+    would be ignored in silence, so it is refused in one line instead."""
+    given = [f"--{name.replace('_', '-')}" for name in names if _typed(ctx, name)]
+    if given:
+        raise BadInput(f"{', '.join(given)}: only for the built-in simulator; with --robot the robot and its "
+                       "surroundings are real (drop the option, or drop --robot)")
+
+
+def _typed(ctx: typer.Context, name: str) -> bool:
+    """Whether the option ``name`` was given on the command line (not left at its default).
+    By the source's name: Typer carries its own copy of Click's ParameterSource."""
+    source = ctx.get_parameter_source(name)
+    return source is not None and source.name == COMMAND_LINE
 
 
 def simulator_world(path: Path, start: Pose, like: Persona = "robot") -> SimWorld:
@@ -120,19 +144,21 @@ def simulator_world(path: Path, start: Pose, like: Persona = "robot") -> SimWorl
 
 
 def teleop_config(odometry: OdometryMode, teleop: TeleopMode, deadman_timeout: float, max_speed: float,
-                  max_turn: float, arc_formula: ArcChoice) -> BrainConfig:
+                  max_turn: float, arc_formula: ArcChoice, own_map: bool | None = OWN_MAP.default) -> BrainConfig:
     """The console's settings (the ranges were checked when the options were read)."""
     return BrainConfig(max_linear_m_s=max_speed, max_angular_rad_s=max_turn, teleop_mode=teleop,
-                       deadman_timeout_s=deadman_timeout, odometry_mode=odometry, arc_formula=arc_formula)
+                       deadman_timeout_s=deadman_timeout, odometry_mode=odometry, arc_formula=arc_formula,
+                       localise_own_map=own_map)
 
 
 def navigation_config(planner: PlannerName, navigator: NavigatorKind, max_speed: float,
-                      arc_formula: ArcChoice) -> BrainConfig:
+                      arc_formula: ArcChoice, own_map: bool | None = OWN_MAP.default) -> BrainConfig:
     """The brain's settings for going to goals with these choices."""
     config = BrainConfig()
     return replace(
         config,
         navigator=navigator,
+        localise_own_map=own_map,
         arc_formula=arc_formula,
         planning=replace(config.planning, planner=planner),
         regulator=replace(config.regulator, max_speed=max_speed),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import sys
 from pathlib import Path
 
 import typer
@@ -33,7 +34,7 @@ SIM_AS_HELP = ("Who it pretends to be: robot (a lab Kobuki behind its bridge: 50
                "5 Hz, a robot that stops 20 cm from walls with no bumper).")
 
 
-@app.command()
+@app.command(short_help="Serve the simulator over UDP, for any course client.")
 def sim(
     world: Path = typer.Option(DEFAULT_WORLD, help="The world: a course world (cm) or any map file."),
     host: str = typer.Option("127.0.0.1", help="Address to listen on (0.0.0.0 for every interface)."),
@@ -51,8 +52,9 @@ def sim(
 ) -> None:
     """Serve the simulator over UDP, as the course simulator does, for any course client."""
     from rmr_tui.clock import MonotonicClock
+    from rmr_tui.headless.sim_status import show_status
     from sims.noise import preset
-    from sims.server import listening_message, serve
+    from sims.server import SimServer, listening_message, serve
     from sims.simulator import Simulator
 
     pose = parse_start(start)
@@ -65,7 +67,9 @@ def sim(
 
     async def main() -> None:
         ready = asyncio.Event()
-        task = asyncio.ensure_future(serve(simulator, host, robot_port, lidar_port, clock=clock, ready=ready))
+        bound: list[SimServer] = []
+        task = asyncio.ensure_future(serve(simulator, host, robot_port, lidar_port, clock=clock, ready=ready,
+                                           on_bound=bound.append))
 
         def stop(_signum: int) -> None:
             task.cancel()
@@ -77,15 +81,20 @@ def sim(
             waiter.cancel()
             task.result()  # raises the bind error
             return
-        typer.echo(f"rmr-tui sim ({like}): {world} | {listening_message(host, robot_port, lidar_port)}; "
-                   "Ctrl-C stops")
-        with contextlib.suppress(asyncio.CancelledError):
-            await task
+        base, lidar = bound[0].ports
+        typer.echo(f"rmr-tui sim ({like}): {world} | {listening_message(host, base, lidar)}; Ctrl-C stops")
+        status = asyncio.ensure_future(show_status(bound[0], sys.stdout))  # on a terminal only
+        try:
+            with contextlib.suppress(asyncio.CancelledError):
+                await task
+        finally:
+            status.cancel()
+            await asyncio.gather(status, return_exceptions=True)
 
     asyncio.run(main())
 
 
-@app.command()
+@app.command(short_help="Listen to a robot for a few seconds and report.")
 def probe(
     robot: str = typer.Option(..., help="Robot (or simulator) IPv4 address."),
     seconds: float = number(PROBE_SECONDS),

@@ -27,7 +27,7 @@ world_app = typer.Typer(help="Generate worlds to practise and evaluate in.", ric
 app.add_typer(world_app, name="world")
 
 
-@world_app.command("generate")
+@world_app.command("generate", short_help="Write COUNT arenas: worlds, maps and pairs.")
 def world_generate(
     out_dir: Path = typer.Argument(..., help="Directory to write the set into (new, or empty)."),
     count: int = typer.Option(..., min=1, max=MAX_COUNT, help="How many arenas: OUT_DIR/000, 001, ..."),

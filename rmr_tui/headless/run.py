@@ -12,6 +12,7 @@ from __future__ import annotations
 import asyncio
 import json
 import math
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -24,22 +25,24 @@ from rmr_tui.brain.config import BrainConfig
 from rmr_tui.brain.interface import Result
 from rmr_tui.brain.known_map import load_known_map
 from rmr_tui.brain.navigation import Point
+from rmr_tui.brain.snapshot import SessionSnapshot
 from rmr_tui.clock import MonotonicClock, VirtualClock
 from rmr_tui.exits import EXIT_DEADLINE_S, RUN_STOP_SIGNALS, Interrupted, arm_watchdog, install_stop_signals
+from rmr_tui.headless.arrival import PathEnd, moved_reason
 from rmr_tui.headless.errors import BrainFault, NoAnswer
 from rmr_tui.headless.stopping import STOP_CONFIRM_S, UNCONFIRMED_STOP, wait_for_stop
+from rmr_tui.link.udp import UdpTransport
 from rmr_tui.text import nav_state_text
 from rmr_tui.wiring import System, UdpPorts, simulated_system, udp_system
 from sims.noise import preset
 from sims.persona import PersonaName
 from sims.world import DEFAULT_WORLD
 
+Progress = Callable[[SessionSnapshot], None]  # told every look at the session (run's live line)
 SETTLE_S = 0.5  # feedback flows and the odometry zeroes before the run starts
 STEP_S = 0.05  # how often the headless loop looks at the session
 DEFAULT_TIMEOUT_S = 120.0
 DEFAULT_CONNECT_TIMEOUT_S = 5.0  # a robot that answers nothing for this long is not there
-
-
 
 
 @dataclass(frozen=True)
@@ -86,6 +89,7 @@ class RunReport:
     stop_confirmed: bool = True  # the robot was seen standing still after the last stops
     arc_formula: dict[str, str | None] = field(default_factory=dict)  # formula and why
     link: dict[str, int] = field(default_factory=dict)  # bad (implausible among them) and foreign datagrams
+    goal_moved_to: list[float] | None = None  # where the plan ended instead of the goal (see headless.arrival)
 
     def to_json(self) -> str:
         return json.dumps({k: v for k, v in asdict(self).items() if v is not None})
@@ -117,7 +121,7 @@ def given_map(plan: RunPlan, config: BrainConfig) -> tuple[OccupancyGrid | None,
     return known.grid, MapLocaliser(known.field, config.localiser) if config.localise else None
 
 
-def run_simulated(plan: RunPlan, config: BrainConfig) -> RunReport:
+def run_simulated(plan: RunPlan, config: BrainConfig, progress: Progress | None = None) -> RunReport:
     """The whole run on the built-in simulator in virtual time."""
     grid, localiser = given_map(plan, config)
     system = simulated_system(plan.world_path, plan.start, config, seed=plan.seed, grid=grid,
@@ -127,31 +131,33 @@ def run_simulated(plan: RunPlan, config: BrainConfig) -> RunReport:
     started = system.clock.now()
     distance0 = system.session.snapshot().distance_m
     refused = _begin(system, plan)
-    while _going(system, started, plan):
+    seen = PathEnd()
+    while _going(system, started, plan, seen, progress):
         system.step_virtual(STEP_S)
-    return _finish(system, plan, started, distance0, refused)
+    return _finish(system, plan, started, distance0, refused, seen)
 
 
-async def run_on_robot(plan: RunPlan, config: BrainConfig, robot_ip: str, ports: UdpPorts) -> RunReport:
+async def run_on_robot(plan: RunPlan, config: BrainConfig, robot_ip: str, ports: UdpPorts,
+                       progress: Progress | None = None) -> RunReport:
     """The same run on a robot (or any simulator) over UDP in real time. The map, the
     localiser's field and the planner's kernels are ready before the link opens: nothing
     slow may run while the robot is being driven."""
     grid, localiser = given_map(plan, config)
     warm_up()
     system = await udp_system(robot_ip, ports, config, MonotonicClock(), grid=grid, localiser=localiser)
-    return await _run_live(system, plan)
+    return await _run_live(system, plan, progress)
 
 
-async def run_realtime(plan: RunPlan, config: BrainConfig) -> RunReport:
+async def run_realtime(plan: RunPlan, config: BrainConfig, progress: Progress | None = None) -> RunReport:
     """The run on the built-in simulator, in real time (to watch it, or to time it)."""
     grid, localiser = given_map(plan, config)
     warm_up()
     system = simulated_system(plan.world_path, plan.start, config, MonotonicClock(), seed=plan.seed, grid=grid,
                               localiser=localiser, noise=preset(plan.noise), persona=plan.persona)
-    return await _run_live(system, plan)
+    return await _run_live(system, plan, progress)
 
 
-async def _run_live(system: System, plan: RunPlan) -> RunReport:
+async def _run_live(system: System, plan: RunPlan, progress: Progress | None = None) -> RunReport:
     """Connect, drive, report; a stop signal stops the robot at once and raises Interrupted."""
     runner = asyncio.ensure_future(system.run())
     main = asyncio.current_task()
@@ -173,9 +179,10 @@ async def _run_live(system: System, plan: RunPlan) -> RunReport:
         started = system.clock.now()
         distance0 = system.session.snapshot().distance_m
         refused = _begin(system, plan)
-        while _going(system, started, plan):
+        seen = PathEnd()
+        while _going(system, started, plan, seen, progress):
             await asyncio.sleep(STEP_S)
-        report = _finish(system, plan, started, distance0, refused)
+        report = _finish(system, plan, started, distance0, refused, seen)
     except asyncio.CancelledError:
         if not signalled:
             raise
@@ -205,12 +212,26 @@ async def _connect(system: System, timeout_s: float) -> None:
         if link.alive and link.lidar_alive and link.arc.formula is not None:
             return
         if system.clock.now() >= deadline:
-            silent = [f"{address} ({stream})" for stream, address, alive in
-                      (("base", link.base_address, link.alive), ("lidar", link.lidar_address, link.lidar_alive))
-                      if not alive]
-            what = " and ".join(silent) or f"{link.base_address} (its arc formula)"
-            raise NoAnswer(f"no answer from {what} within {timeout_s:g} s")
+            raise _no_answer(system, timeout_s)
         await asyncio.sleep(STEP_S)
+
+
+def _no_answer(system: System, timeout_s: float) -> NoAnswer:
+    """What did not answer, on which ports, and what to check: one line."""
+    link = system.session.snapshot().link
+    silent = [f"{address} ({stream})" for stream, address, alive in
+              (("base", link.base_address, link.alive), ("lidar", link.lidar_address, link.lidar_alive))
+              if not alive]
+    if not silent:
+        return NoAnswer(f"no answer from {link.base_address} (its arc formula) within {timeout_s:g} s")
+    listened = ""
+    if isinstance(system.transport, UdpTransport):
+        base, lidar = system.transport.local_ports()
+        listened = f", listening on UDP {base} (base) and {lidar} (lidar)"
+    robot = link.base_address.rsplit(":", 1)[0]
+    return NoAnswer(f"no answer from {' and '.join(silent)} within {timeout_s:g} s{listened}: check that the robot "
+                    f"and its bridge are on, that {robot} is its address and its ports are these (--base-port, "
+                    f"--lidar-port), and that no firewall drops UDP; rmr-tui probe --robot {robot} tests the link")
 
 
 def _begin(system: System, plan: RunPlan) -> Result | None:
@@ -225,16 +246,20 @@ def _begin(system: System, plan: RunPlan) -> Result | None:
     return None if result else result
 
 
-def _going(system: System, started: float, plan: RunPlan) -> bool:
-    """Whether the navigation still runs within the time; BrainFault if the brain failed."""
+def _going(system: System, started: float, plan: RunPlan, seen: PathEnd, progress: Progress | None) -> bool:
+    """Whether the navigation still runs within the time (noting its path's end in
+    ``seen`` and telling ``progress``); BrainFault if the brain failed."""
     snap = system.session.snapshot()
     if snap.fault:
         raise BrainFault(f"internal error: {snap.fault}; stops were sent")
+    seen.see(snap.nav)
+    if progress is not None:
+        progress(snap)
     return snap.nav.running and system.clock.now() - started < plan.timeout_s
 
 
 def _finish(system: System, plan: RunPlan, started: float, distance0: float,
-            refused: Result | None = None) -> RunReport:
+            refused: Result | None = None, seen: PathEnd | None = None) -> RunReport:
     session = system.session
     running = session.snapshot().nav
     if running.running:
@@ -268,6 +293,10 @@ def _finish(system: System, plan: RunPlan, started: float, distance0: float,
         link={"bad": view.base.bad + view.lidar.bad, "implausible": view.implausible,
               "foreign": view.base.foreign + view.lidar.foreign},
     )
+    moved_to = seen.moved_goal(goal) if seen is not None and reached else None
+    if moved_to is not None:
+        report.reason = moved_reason(goal, moved_to)
+        report.goal_moved_to = [round(moved_to[0], 4), round(moved_to[1], 4)]
     if system.sim is not None:
         true = system.sim.true_pose
         report.true_pose = _pose_list(true)

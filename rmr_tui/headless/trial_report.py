@@ -13,6 +13,7 @@ from collections.abc import Iterable
 from dataclasses import asdict, dataclass
 from typing import Any
 
+from rmr_tui.headless.output_encoding import ARROW, ASCII_ARROW, can_show
 from rmr_tui.headless.run import RunReport
 from rmr_tui.headless.trials import Arena, Pair, Results
 
@@ -146,39 +147,37 @@ def _round(value: float | None, digits: int = 2) -> float | None:
     return None if value is None else round(value, digits)
 
 
-def print_table(rows: list[PairSummary], summary: dict[str, Any], settings: dict[str, Any], console: Any) -> None:
-    """The per-pair table and the summary line, with Rich."""
-    from rich import box
-    from rich.table import Table
+# Two-line headings, quantity over unit, so the pair table fits 80 columns with every label whole.
+PAIR_HEADINGS = (f"pair\nstart {ARROW} goal", "path\nm", "bound\ns", "ok\nruns", "time s\nmedian", "time s\nworst",
+                 "err cm\nmedian", "err cm\nworst", "bumps")
+COLUMN_PADDING = (0, 0, 0, 1)  # with the box's own blank divider: two spaces between columns
+ARENA_HEADINGS = ("arena", "pairs", "ok\nruns", "time x\nmedian", "err cm\nmedian", "err cm\np95", "err cm\nworst",
+                  "bumps")
 
+
+def print_table(rows: list[PairSummary], summary: dict[str, Any], settings: dict[str, Any], console: Any) -> None:
+    """The per-pair table and the summary lines, with Rich."""
     title = (f"{settings['navigator']} navigator, noise {settings['noise']}, {settings['seeds']} seeds, "
              f"top speed {settings['max_speed']} m/s")
-    table = Table(box=box.SIMPLE_HEAD, pad_edge=False, title=title,
-                  caption="path: shortest path on the true world; bound: path / top speed; "
-                          "time and err: median over the runs that arrived (err: true distance to the goal)")
-    for heading in ("pair", "path m", "bound s", "ok", "time s", "worst s", "err cm", "worst cm", "bumps"):
-        table.add_column(heading, justify="left" if heading == "pair" else "right", no_wrap=True)
+    caption = ("path: shortest path on the true world; bound: path / top speed; time and err: over the runs that "
+               "arrived (err: true distance to the goal)")
+    table = _table(title, caption, PAIR_HEADINGS, console)
     for row in rows:
-        table.add_row(row.pair, _text(row.shortest_m), _text(row.bound_s), f"{row.reached}/{row.runs}",
-                      _text(row.time_median_s), _text(row.time_worst_s), _cm(row.error_median_m),
-                      _cm(row.error_worst_m), str(row.collisions))
+        table.add_row(_pair_text(row.pair, console), _text(row.shortest_m), _text(row.bound_s),
+                      f"{row.reached}/{row.runs}", _text(row.time_median_s), _text(row.time_worst_s),
+                      _cm(row.error_median_m), _cm(row.error_worst_m), str(row.collisions))
     console.print(table)
     print_summary(summary, console)
 
 
 def print_arena_table(rows: list[ArenaSummary], summary: dict[str, Any], settings: dict[str, Any],
                       console: Any) -> None:
-    """One row per arena and the summary line, with Rich."""
-    from rich import box
-    from rich.table import Table
-
+    """One row per arena and the summary lines, with Rich."""
     title = (f"{settings['navigator']} navigator, {len(rows)} arenas of {settings['worlds']}, noise "
              f"{settings['noise']}, {settings['seeds']} seeds, top speed {settings['max_speed']} m/s")
-    table = Table(box=box.SIMPLE_HEAD, pad_edge=False, title=title,
-                  caption="time: median over the runs that arrived, as a multiple of the shortest-path bound; "
-                          "err: true distance to the goal")
-    for heading in ("arena", "pairs", "ok", "time x", "err cm", "p95 cm", "worst cm", "bumps"):
-        table.add_column(heading, justify="left" if heading == "arena" else "right", no_wrap=True)
+    caption = ("time: over the runs that arrived, as a multiple of the shortest-path bound; "
+               "err: true distance to the goal")
+    table = _table(title, caption, ARENA_HEADINGS, console)
     for row in rows:
         table.add_row(row.arena, str(row.pairs), f"{row.reached}/{row.runs}", _text(row.time_ratio_median),
                       _cm(row.error_median_m), _cm(row.error_p95_m), _cm(row.error_worst_m), str(row.collisions))
@@ -186,13 +185,43 @@ def print_arena_table(rows: list[ArenaSummary], summary: dict[str, Any], setting
     print_summary(summary, console)
 
 
+def _table(title: str, caption: str, headings: tuple[str, ...], console: Any) -> Any:
+    """A table whose first column (the label) may wrap and whose numbers never do."""
+    from rich import box
+    from rich.table import Table
+
+    table = Table(box=box.SIMPLE_HEAD, pad_edge=False, padding=COLUMN_PADDING, title=title, caption=caption,
+                  title_justify="left", caption_justify="left")
+    for index, heading in enumerate(headings):
+        if index == 0:
+            table.add_column(_plain(heading, console), justify="left", overflow="fold")
+        else:
+            table.add_column(heading, justify="right", no_wrap=True)
+    return table
+
+
+def _pair_text(label: str, console: Any) -> str:
+    """A pair's label with room to wrap between its start and its goal."""
+    return _plain(label.replace(ARROW, f" {ARROW} "), console)
+
+
+def _plain(text: str, console: Any) -> str:
+    """``text`` as the console can show it: its arrows in ASCII without UTF-8."""
+    return text if can_show(console.file) else text.replace(ARROW, ASCII_ARROW)
+
+
 def print_summary(summary: dict[str, Any], console: Any) -> None:
-    console.print(
+    """The overall figures, one topic a line, so no line runs past 80 columns."""
+    lines = (
         f"reached {summary['reached']}/{summary['runs']} ({100 * summary['success_rate']:.0f}%), "
-        f"{summary['within_10cm']} within 10 cm; time median {_text(summary['time_median_s'])} s = "
-        f"{_text(summary['time_ratio_median'])} x the bound (worst {_text(summary['time_ratio_worst'])} x), "
+        f"{summary['within_10cm']} within 10 cm, collisions {summary['collisions']}",
+        f"time median {_text(summary['time_median_s'])} s = {_text(summary['time_ratio_median'])} x the bound "
+        f"(worst {_text(summary['time_ratio_worst'])} x)",
         f"true error median {_cm(summary['error_median_m'])} cm (p95 {_cm(summary['error_p95_m'])}, worst "
-        f"{_cm(summary['error_worst_m'])} cm), collisions {summary['collisions']}", soft_wrap=True)
+        f"{_cm(summary['error_worst_m'])} cm)",
+    )
+    for line in lines:
+        console.print(line, soft_wrap=True)
     for reason in summary["failures"]:
         console.print(f"  failed: {reason}", soft_wrap=True)
 

@@ -26,6 +26,7 @@ from rmr_algos.mapio import MapFormatError, load_map, read_text_file
 from rmr_algos.odometry import Pose
 from rmr_algos.planning import PlanConfig, plan
 from rmr_tui.brain.config import BrainConfig
+from rmr_tui.headless.limits import heading_problem, point_problem
 from rmr_tui.headless.run import RunPlan, RunReport, run_simulated
 from sims.world import SimWorld, start_problem
 
@@ -86,6 +87,10 @@ def parse_pairs(path: Path) -> list[Pair]:
                 raise ValueError
         except ValueError:
             raise MapFormatError(f"{path}:{number}: expected 'SX,SY[,DEG] GX,GY', got {raw.strip()!r}") from None
+        problem = point_problem(start[0], start[1]) or point_problem(gx, gy)
+        problem = problem or (heading_problem(start[2]) if len(start) == 3 else None)
+        if problem is not None:
+            raise MapFormatError(f"{path}:{number}: {problem}; got {raw.strip()!r}")
         heading = math.radians(start[2]) if len(start) == 3 else 0.0
         pairs.append(Pair(Pose(start[0], start[1], heading), (gx, gy)))
     if not pairs:

@@ -6,40 +6,51 @@ become session intents. The optional ``runner`` coroutine (pump the link, tick t
 runs as a background task for the life of the app.
 
 Layout: the map (default) or the lidar sweep on the left, ``v`` switching; from
-``WIDE_COLUMNS`` on both are shown side by side and ``v`` picks which one zooms.
+``WIDE_COLUMNS`` on both are shown side by side and ``v`` picks which one zooms. The message
+log (``e``) opens under them; ``?`` shows every key. Below ``MIN_SIZE`` one line says the
+size needed (the keys still work: space still stops).
 """
 
 from __future__ import annotations
 
 import signal
+import sys
 from collections.abc import Awaitable, Callable
 from types import FrameType
 from typing import Any
 
+from textual import events
 from textual.app import ComposeResult
 from textual.containers import Horizontal, Vertical
 from textual.css.query import NoMatches
+from textual.geometry import Size
 from textual.timer import Timer
+from textual.widgets import Static
 from textual.worker import Worker, WorkerState
 
 from rmr_tui.brain.interface import BrainFace
 from rmr_tui.brain.snapshot import SessionSnapshot
 from rmr_tui.exits import arm_watchdog, install_stop_signals
 from rmr_tui.ui.commands import ConsoleCommands
+from rmr_tui.ui.encoding import BAD_TERMINAL_EXIT, encoding_refusal
+from rmr_tui.ui.help import HelpScreen, help_text
 from rmr_tui.ui.keybar import KeyBar
 from rmr_tui.ui.keys import BINDINGS
 from rmr_tui.ui.lidar_view import LidarView
 from rmr_tui.ui.map_view import MapView
+from rmr_tui.ui.message_log import MessageLog
 from rmr_tui.ui.panels import LinkPanel, PosePanel, StatusLine, TelemetryPanel
 from rmr_tui.ui.prompt import Prompt
-from rmr_tui.ui.prompt_actions import DEFAULT_MAP_FILE, PromptActions
+from rmr_tui.ui.prompt_actions import PromptActions
 from rmr_tui.ui.scene import lidar_message, map_message, map_scene, terminal_gone
+from rmr_tui.ui.words import ViewState, key_words
 
 DEFAULT_FRAME_RATE_HZ = 10.0
 TERMINAL_WATCH_S = 0.5  # how often the console checks that its terminal is still there
 LINK_WORKER = "link"  # the worker that pumps the link and ticks the session
 WIDE_COLUMNS = 140  # from this width the map and the lidar sweep are shown side by side
 MAP, LIDAR = "map", "lidar"
+MIN_SIZE = (80, 24)  # columns, rows: below this the console says so instead of drawing
 INTENTS = frozenset({  # the session's intents a key may trigger with action_intent
     "drive", "stop", "faster", "slower", "toggle_teleop_mode", "acknowledge", "plan_and_go", "navigate",
     "cycle_navigator", "cancel", "toggle_mapping", "cycle_planner",
@@ -85,7 +96,7 @@ class RmrApp(PromptActions):
         self._shut_down = False
         self._frame_timer: Timer | None = None
         self.left_view = MAP  # shown at narrow widths; the zoom target when both are shown
-        self.map_path = DEFAULT_MAP_FILE  # offered by the save and open prompts
+        self.map_path = ""  # the last map saved or opened: offered by the prompts
         self._map_reads = 0  # open requests made; only the latest one's map is taken
 
     # ---- layout ----
@@ -98,11 +109,23 @@ class RmrApp(PromptActions):
                 yield PosePanel(id="pose")
                 yield TelemetryPanel(id="telemetry")
                 yield LinkPanel(id="link", title=f"Link · {self.robot_label}")
+        yield MessageLog(id="log")
         yield StatusLine(id="status")
+        yield Static("", id="too-small")
         yield Prompt(id="prompt")
         yield KeyBar(id="keys")
 
     # ---- life cycle ----
+
+    async def run_async(self, *args: Any, **kwargs: Any) -> None:
+        """Run, unless the terminal cannot show braille and box lines (not UTF-8): then one
+        line says so and the return code is 2, before anything is drawn."""
+        refusal = None if kwargs.get("headless") else encoding_refusal(sys.__stderr__)
+        if refusal is not None:
+            print(refusal, file=sys.__stderr__)
+            self._return_code = BAD_TERMINAL_EXIT
+            return None
+        return await super().run_async(*args, **kwargs)
 
     def on_mount(self) -> None:
         self._apply_layout()
@@ -189,22 +212,44 @@ class RmrApp(PromptActions):
         snap = self.session.snapshot()
         self.last_snapshot = snap
         lidar.show(snap.scan if snap.feedback is not None else None, lidar_message(snap))
+        lidar.set_address(snap.link.lidar_address)
         map_view.show(map_scene(snap), map_message(snap))
         for panel in panels:
             panel.show(snap)
+        log = self.query_one(MessageLog)
+        if log.display:
+            log.show(snap.log)
+        self.query_one(KeyBar).set_words(key_words(snap, self.view_state))
+
+    @property
+    def view_state(self) -> ViewState:
+        """What the view keys will do now (the key bar's and the help screen's words)."""
+        try:
+            follow = self.query_one(MapView).follow
+        except NoMatches:
+            follow = True
+        return ViewState(follow=follow, left_view=self.left_view, wide=self.size.width >= WIDE_COLUMNS)
 
     # ---- layout ----
 
-    def on_resize(self) -> None:
-        self._apply_layout()
+    def on_resize(self, event: events.Resize) -> None:
+        self._apply_layout(event.size)
 
-    def _apply_layout(self) -> None:
-        """Both views from ``WIDE_COLUMNS`` on, else the one ``v`` picked."""
+    def _apply_layout(self, size: Size | None = None) -> None:
+        """Both views from ``WIDE_COLUMNS`` on, else the one ``v`` picked; below ``MIN_SIZE``
+        only the line that says so (``size``: the new one, while a resize is under way)."""
         try:
             map_view, lidar = self.query_one(MapView), self.query_one(LidarView)
         except NoMatches:
             return
-        wide = self.size.width >= WIDE_COLUMNS
+        width, height = size if size is not None else self.size
+        small = width < MIN_SIZE[0] or height < MIN_SIZE[1]
+        self.screen.set_class(small, "too-small")
+        if small:
+            self.query_one("#too-small", Static).update(
+                f"terminal {width}x{height}: rmr-tui needs at least "
+                f"{MIN_SIZE[0]}x{MIN_SIZE[1]} (space stops, q quits)")
+        wide = width >= WIDE_COLUMNS
         map_view.display = wide or self.left_view == MAP
         lidar.display = wide or self.left_view == LIDAR
         map_view.set_class(wide and self.left_view == MAP, "zoom-target")
@@ -240,6 +285,26 @@ class RmrApp(PromptActions):
     def action_switch_view(self) -> None:
         self.left_view = LIDAR if self.left_view == MAP else MAP
         self._apply_layout()
+
+    def action_toggle_log(self) -> None:
+        log = self.query_one(MessageLog)
+        log.display = not log.display
+        self.refresh_frame()
+
+    def action_help(self) -> None:
+        """Every key with what it does now; the drive is let go, as for any screen that
+        takes the keys."""
+        self.session.release_drive()
+        words = key_words(self.last_snapshot, self.view_state)
+        self.push_screen(HelpScreen(help_text(words, self.keymap)))
+
+    def on_key(self, event: events.Key) -> None:
+        """Caps lock: an upper-case letter no binding took acts as its lower-case key."""
+        key = event.key
+        if len(key) == 1 and key.isascii() and key.isupper() and not self.prompt_open \
+                and len(self.screen_stack) == 1:
+            event.stop()
+            self.simulate_key(key.lower())
 
     def action_command_palette(self) -> None:
         """The palette takes the keys, the stop key among them: let a latched drive go first."""

@@ -11,7 +11,8 @@ __all__ = ["ConsoleCommands", "COMMANDS"]
 
 # (name shown, what it does, the app action it runs)
 COMMANDS: tuple[tuple[str, str, str], ...] = (
-    ("Goal or tour…", "type x y (a goal) or x y; x y; ... (a mapping tour)", "goal_prompt"),
+    ("Goal or tour…", "type x y and go with the chosen navigator, or x y; x y; ... (a mapping tour)",
+     "goal_prompt"),
     ("Navigate to the goal", "with the chosen navigator (planner or bug)", "intent('navigate')"),
     ("Plan and go", "plan on the map and follow the path", "intent('plan_and_go')"),
     ("Cancel the navigation", "and stop the robot", "intent('cancel')"),
@@ -25,6 +26,8 @@ COMMANDS: tuple[tuple[str, str, str], ...] = (
     ("Follow the robot on or off", "keep the robot in view", "toggle_follow"),
     ("Teleop mode", "latched or dead-man", "intent('toggle_teleop_mode')"),
     ("Acknowledge the safety stop", "once the bumper, cliff or wheel drop cleared", "intent('acknowledge')"),
+    ("Message log", "show or hide the last messages with their times", "toggle_log"),
+    ("Help: every key", "every key, grouped, with what it does now", "help"),
     ("Quit", "stop the robot and leave", "quit"),
 )
 

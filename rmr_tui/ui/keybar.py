@@ -2,7 +2,8 @@
 
 The console has more keys than 80 columns hold on one line; a Footer would hide the rest
 off-screen. This bar lists every shown binding (one entry per action, as the active keymap
-displays it) and wraps at entry boundaries, so all keys stay visible at any width.
+displays it) and wraps at entry boundaries, so all keys stay visible at any width. Its words
+are the bindings' descriptions unless the app says what a key does now (``set_words``).
 """
 
 from __future__ import annotations
@@ -28,6 +29,13 @@ class KeyBar(Static):
     """
 
     _plain = ""
+    _words: dict[str, str] = {}
+
+    def set_words(self, words: dict[str, str]) -> None:
+        """Binding id -> what the key does now; rebuilt only when a word changed."""
+        if words != self._words:
+            self._words = dict(words)
+            self._rebuild()
 
     def on_mount(self) -> None:
         self.screen.bindings_updated_signal.subscribe(self, self._bindings_changed)
@@ -51,10 +59,13 @@ class KeyBar(Static):
             if not binding.show or not enabled or binding.action in seen:
                 continue
             seen.add(binding.action)
-            out.append((self.app.get_key_display(binding), binding.description))
+            words = self._words.get(binding.id or "", binding.description)
+            out.append((self.app.get_key_display(binding), words))
         return out
 
     def _rebuild(self) -> None:
+        if not self.is_attached:
+            return
         width = max(1, self.size.width or self.app.size.width)
         text = Text(no_wrap=True, overflow="crop")
         column = 0

@@ -194,9 +194,17 @@ class LidarView(Widget):
         self.refresh()
         return True
 
+    _address = ""
+
+    def set_address(self, address: str) -> None:
+        """Name the lidar's own address and port under the sweep (the base has its own)."""
+        if address != self._address:
+            self._address = address
+            self._update_title()
+
     def _update_title(self) -> None:
         self.border_title = f"Lidar · {self.range_m:g} m"
-        self.border_subtitle = "[ ] zoom"
+        self.border_subtitle = f"{self._address} · [ ] zoom" if self._address else "[ ] zoom"
 
     def on_resize(self) -> None:
         self._frame = None

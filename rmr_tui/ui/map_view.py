@@ -1,6 +1,10 @@
 """The map panel: the occupancy map in braille (``rmr_tui.render.map_frame`` draws it), with
 follow or pan, zoom, and clicks that pick a goal.
 
+Until the operator zooms, the whole known map is fitted into the panel; following keeps the
+robot in view but never slides past the map's edge (``rmr_tui.render.map_fit``). The mouse
+wheel zooms, a drag pans (and picks no goal), a click picks a goal.
+
 A Line API widget like the lidar view: the strips are rebuilt only when the grid's version,
 the pose, the scan, the path, the view or the size changed; ``render_line`` hands them out.
 """
@@ -16,9 +20,12 @@ from textual.widget import Widget
 
 from rmr_algos.odometry import Pose
 from rmr_tui.render.braille import DOTS_PER_CELL_X, DOTS_PER_CELL_Y
+from rmr_tui.render.map_fit import Extent, fit_zoom_index, follow_centre, grow, known_extent
 from rmr_tui.render.map_frame import AUTO_SPAN_M, M_PER_DOT, ORIGIN_MARK, PAN_FRACTION, MapFrame, MapScene, MapTransform
 
 __all__ = ["MapView", "MapScene", "MapTransform", "auto_zoom_index", "M_PER_DOT"]
+
+FIT_FINEST_ZOOM = 1  # the fitted view zooms no finer than this level (a tiny map is not a blur of dots)
 
 
 class MapView(Widget):
@@ -49,6 +56,9 @@ class MapView(Widget):
         self._centre = (0.0, 0.0)
         self._frame: MapFrame | None = None
         self._strips: list[Strip] | None = None
+        self._known: tuple[tuple[int, int] | None, Extent | None] = (None, None)  # grid key, its extent
+        self._drag: tuple[int, int, float, float] | None = None  # screen x, y and centre at the press
+        self._dragged = False  # the press moved: its click picks no goal
         self._update_title()
 
     # ---- state ----
@@ -62,10 +72,27 @@ class MapView(Widget):
         return self._message
 
     @property
+    def extent(self) -> Extent | None:
+        """The known map with the robot and the goal: what the fitted view shows."""
+        grid = self._scene.grid
+        key = (id(grid), grid.version) if grid is not None else None
+        if key != self._known[0]:
+            self._known = (key, known_extent(grid))
+        points = [(pose.x, pose.y) for pose in (self._scene.pose,) if pose is not None]
+        if self._scene.goal is not None:
+            points.append(self._scene.goal)
+        return grow(self._known[1], points)
+
+    @property
     def zoom_index(self) -> int:
         if self._zoom_index is not None:
             return self._zoom_index
-        return auto_zoom_index(self.size.width, self.size.height)
+        width, height = self.size.width * DOTS_PER_CELL_X, self.size.height * DOTS_PER_CELL_Y
+        extent = self.extent  # refreshes the known part, which decides below
+        if self._known[1] is None:
+            extent = None  # no map yet: the usual span round the robot
+        fitted = fit_zoom_index(extent, width, height, M_PER_DOT, FIT_FINEST_ZOOM)
+        return fitted if fitted is not None else auto_zoom_index(self.size.width, self.size.height)
 
     @property
     def m_per_dot(self) -> float:
@@ -75,7 +102,9 @@ class MapView(Widget):
     def centre(self) -> tuple[float, float]:
         pose = self._scene.pose
         if self.follow and pose is not None:
-            return (pose.x, pose.y)
+            m = self.m_per_dot
+            span = (self.size.width * DOTS_PER_CELL_X * m, self.size.height * DOTS_PER_CELL_Y * m)
+            return follow_centre((pose.x, pose.y), self.extent, span)
         return self._centre
 
     @property
@@ -124,7 +153,42 @@ class MapView(Widget):
         self.follow = False
         self._invalidate()
 
+    def on_mouse_scroll_up(self, event: events.MouseScrollUp) -> None:
+        event.stop()
+        self.zoom(1)
+
+    def on_mouse_scroll_down(self, event: events.MouseScrollDown) -> None:
+        event.stop()
+        self.zoom(-1)
+
+    def on_mouse_down(self, event: events.MouseDown) -> None:
+        cx, cy = self.centre
+        self._drag = (event.screen_x, event.screen_y, cx, cy)
+        self._dragged = False
+        self.capture_mouse()
+
+    def on_mouse_move(self, event: events.MouseMove) -> None:
+        """Dragging moves the map with the pointer (and stops following the robot)."""
+        if self._drag is None or not event.button:
+            return
+        x0, y0, cx, cy = self._drag
+        dx, dy = event.screen_x - x0, event.screen_y - y0
+        if not (dx or dy):
+            return
+        self._dragged = True
+        m = self.m_per_dot
+        self._centre = (cx - dx * DOTS_PER_CELL_X * m, cy + dy * DOTS_PER_CELL_Y * m)
+        self.follow = False
+        self._invalidate()
+
+    def on_mouse_up(self, _event: events.MouseUp) -> None:
+        self._drag = None
+        self.release_mouse()
+
     def on_click(self, event: events.Click) -> None:
+        if self._dragged:
+            self._dragged = False
+            return
         offset = event.get_content_offset(self)
         if offset is None:
             return

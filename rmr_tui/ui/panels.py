@@ -16,7 +16,7 @@ from textual.widgets import Static
 from rmr_tui.brain.interface import MappingState
 from rmr_tui.brain.snapshot import SessionSnapshot
 from rmr_tui.link.robot_link import LinkView
-from rmr_tui.text import nav_state_text
+from rmr_tui.ui.words import nav_words, navigator_words, planner_words
 
 BATTERY_EMPTY_V = 14.0
 BATTERY_FULL_V = 16.7
@@ -29,6 +29,9 @@ LOST = "bold reverse red"
 ALIVE = "bold green"
 NAV_STYLE = "bold cyan"
 NAV_STATE_LEAD = "  ↳ "  # the state hangs off the navigator line above it
+TELEOP_WORDS = {"latched": "latched", "deadman": "hold"}  # drive keys: latch a speed, or hold to move
+STATUS_HOLD_S = 5.0  # a message stays on the status line this long while a navigation runs
+READY = "ready: drive with wasd or the arrows, g goes to a goal, ? shows every key"
 
 
 def battery_percent(volts: float) -> float:
@@ -46,7 +49,7 @@ def _flags(text: Text, title: str, flags: tuple[tuple[str, bool], ...]) -> None:
 
 
 def pose_text(snap: SessionSnapshot) -> Text:
-    """Pose, commanded and target velocities, teleop mode and steps, odometry (4 lines)."""
+    """Pose, commanded and target velocities, the drive keys' mode and steps (4 lines)."""
     pose = snap.pose
     v_cmd, w_cmd = snap.commanded
     v_tgt, w_tgt = snap.target
@@ -63,10 +66,14 @@ def pose_text(snap: SessionSnapshot) -> Text:
     t.append("\n")
     t.append("w ", LABEL).append(f"{w_cmd:+6.3f} ").append("→", DIM)
     t.append(f" {w_tgt:+6.3f} rad/s\n")
-    t.append(f"{snap.teleop_mode}", LABEL)
-    t.append(f" ±{snap.linear_step:.2f} ±{snap.angular_step:.2f}  ", DIM)
-    t.append(f"{snap.odometry_mode} ", LABEL).append(f"{snap.distance_m:.2f} m")
+    t.append(f"{TELEOP_WORDS.get(snap.teleop_mode, snap.teleop_mode):<8}", LABEL)
+    t.append("step ", LABEL).append(f"{snap.linear_step:.2f} m/s {snap.angular_step:.2f} rad/s")
     return t
+
+
+def pose_title(snap: SessionSnapshot) -> str:
+    """'Pose · gyro odometry · Nav': where the pose comes from."""
+    return f"Pose · {snap.odometry_mode} odometry · Nav"
 
 
 def mapping_label(snap: SessionSnapshot) -> tuple[str, str]:
@@ -84,8 +91,8 @@ def elapsed_label(seconds: float | None) -> str:
 
 
 def nav_text(snap: SessionSnapshot) -> Text:
-    """Goal with its distance and mapping; the chosen navigator (and the planner it plans
-    with), the elapsed time; the active navigation's state and replans (3 lines)."""
+    """Goal with its distance and mapping; the navigator running (or the one g and n will
+    start, marked 'next') with its planner and time; the navigation's state and replans (3 lines)."""
     nav = snap.nav
     t = Text(no_wrap=True, overflow="crop")
     t.append("goal ", LABEL)
@@ -98,12 +105,17 @@ def nav_text(snap: SessionSnapshot) -> Text:
     label, style = mapping_label(snap)
     t.append("  map ", LABEL).append(label, style)
     t.append("\n")
-    t.append("nav  ", LABEL).append(nav.navigator, LABEL)
-    if nav.navigator == "planner":
-        t.append(" ").append(nav.planner, DIM)
-    t.append("  ").append(elapsed_label(nav.elapsed_s))
+    t.append("nav  ", LABEL)
+    kind = nav.navigator if nav.running else nav.chosen
+    if not nav.running:
+        t.append("next: ", DIM)
+    t.append(navigator_words(kind), LABEL)
+    if kind == "planner":
+        t.append(" ").append(planner_words(nav.planner), DIM)
+    if nav.running:
+        t.append("  ").append(elapsed_label(nav.elapsed_s))
     t.append("\n")
-    t.append(NAV_STATE_LEAD, DIM).append(nav_state_text(nav), NAV_STYLE)
+    t.append(NAV_STATE_LEAD, DIM).append(nav_words(nav), NAV_STYLE)
     if nav.running:
         t.append(f"  {nav.replans} replan{'' if nav.replans == 1 else 's'}",
                  "bold yellow" if nav.replans else DIM)
@@ -160,8 +172,9 @@ def telemetry_text(snap: SessionSnapshot) -> Text:
     if inertial is None:
         t.append("—", DIM)
     else:
-        t.append(f"{math.degrees(inertial.heading_rad):+7.1f}°  "
-                 f"{math.degrees(inertial.heading_rate_rad_s):+6.1f}°/s")
+        t.append(f"{math.degrees(inertial.heading_rad):+6.1f}° "
+                 f"{math.degrees(inertial.heading_rate_rad_s):+5.1f}°/s")
+    t.append(" driven ", LABEL).append(f"{snap.distance_m:.1f} m")
     t.append("\n")
     current = fb.motor_current
     t.append("whl  ", LABEL)
@@ -206,17 +219,44 @@ def link_subtitle(link: LinkView) -> str:
 
 
 def status_text(snap: SessionSnapshot, error: str | None = None) -> tuple[Text, bool]:
-    """The one status line and whether it is an alarm (safety latch, link down, crash)."""
+    """The one status line and whether it is an alarm (safety latch, link down, crash).
+
+    Never 'ready' while nothing answers; during a navigation a message older than
+    ``STATUS_HOLD_S`` gives way to the navigation's live state, so a tour is never shown as
+    its first leg's start. Cut at the screen's width with an ellipsis; the reason comes first.
+    """
     if error:
-        return Text(f" {error}", no_wrap=True, overflow="ellipsis"), True
+        return _line(error), True
     if snap.fault:
-        return Text(f" INTERNAL ERROR: {snap.fault} — stops sent, motion off; please report it",
-                    no_wrap=True, overflow="ellipsis"), True
+        return _line(f"INTERNAL ERROR: {snap.fault} — stops sent, motion off; please report it"), True
     if snap.safety_latched:
-        return Text(f" SAFETY STOP: {snap.safety_reason} — press c to acknowledge",
-                    no_wrap=True, overflow="ellipsis"), True
-    last = snap.events[-1] if snap.events else "ready"
-    return Text(f" {last}", no_wrap=True, overflow="ellipsis"), False
+        return _line(f"SAFETY STOP: {snap.safety_reason} — clear it, then press c"), True
+    link = snap.link
+    if snap.feedback is None:
+        return _line(f"waiting for the robot at {link.base_address}: nothing heard yet "
+                     f"(lidar {link.lidar_address})"), False
+    if not link.alive:
+        age = f" for {link.base.age_s:.1f} s" if link.base.age_s is not None else ""
+        return _line(f"robot at {link.base_address} not answering{age}: stopped, still trying"), True
+    last = snap.log[-1] if snap.log else None
+    nav = snap.nav
+    if nav.running and (last is None or snap.uptime_s - last.time_s > STATUS_HOLD_S):
+        return _line(live_nav_line(snap)), False
+    if last is None:
+        return _line(READY), False
+    return _line(last.text), False
+
+
+def live_nav_line(snap: SessionSnapshot) -> str:
+    """'planner to (2.20, 1.60): following 3/7 leg 2/4 · 1.23 m to go · 14 s'."""
+    nav = snap.nav
+    where = f" to ({nav.goal[0]:.2f}, {nav.goal[1]:.2f})" if nav.goal is not None else ""
+    left = f" · {nav.goal_distance_m:.2f} m to go" if nav.goal_distance_m is not None else ""
+    return f"{navigator_words(nav.navigator)}{where}: {nav_words(nav)}{left} · {elapsed_label(nav.elapsed_s)}"
+
+
+def _line(text: str) -> Text:
+    return Text(f" {text}", no_wrap=True, overflow="ellipsis")
 
 
 class SnapshotPanel(Static):
@@ -251,6 +291,10 @@ class PosePanel(SnapshotPanel):
 
     def make_text(self, snap: SessionSnapshot) -> Text:
         return pose_nav_text(snap)
+
+    def show(self, snap: SessionSnapshot) -> bool:
+        self.border_title = pose_title(snap)
+        return super().show(snap)
 
 
 class TelemetryPanel(SnapshotPanel):

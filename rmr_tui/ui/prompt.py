@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 import os
 import re
+from pathlib import Path
 
 from rich.text import Text
 from textual.app import ComposeResult
@@ -19,7 +20,11 @@ from textual.message import Message
 from textual.widgets import Input, Label, Static
 from textual.widgets.input import Selection
 
+from rmr_tui.ui.paths import complete_path
+
 POINT_SEPARATOR = ";"
+PROMPT_REACH_M = 100.0  # a typed goal farther from the robot than this is a typo, not a goal
+CM_PER_M = 100.0
 COORDINATE_SPLIT = re.compile(r"[\s,]+")
 HINT_STYLE = "grey58"
 ERROR_STYLE = "bold red"
@@ -51,6 +56,18 @@ def parse_points(text: str) -> list[tuple[float, float]]:
     return points
 
 
+def check_reach(points: list[tuple[float, float]], here: tuple[float, float],
+                reach_m: float = PROMPT_REACH_M) -> None:
+    """Refuse a goal no indoor robot is sent to: it is almost always centimetres typed for
+    metres (``550 650``), so say what the metres would be."""
+    for n, (x, y) in enumerate(points, start=1):
+        distance = math.hypot(x - here[0], y - here[1])
+        if distance > reach_m:
+            where = f"point {n}: " if len(points) > 1 else ""
+            raise EntryError(f"{where}({x:g}, {y:g}) is {distance:,.0f} m away: did you type centimetres? "
+                             f"In metres: {x / CM_PER_M:.2f} {y / CM_PER_M:.2f}")
+
+
 def parse_path(text: str) -> str:
     """A file name as typed, with ``~`` expanded as a shell would."""
     path = text.strip()
@@ -80,12 +97,16 @@ class Prompt(Vertical):
         width: 1fr;
     }
     Prompt #prompt-message {
-        height: 1;
+        height: auto;
+        max-height: 3;  /* a long reason wraps; past three lines it ends in an ellipsis */
         padding: 0 1;
     }
     """
 
-    BINDINGS = [Binding("escape", "close", "Close", show=False, id="prompt.close")]
+    BINDINGS = [
+        Binding("escape", "close", "Close", show=False, id="prompt.close"),
+        Binding("tab", "complete", "Complete", show=False, id="prompt.complete"),
+    ]
 
     class Closed(Message):
         """The prompt was closed (Escape or done): the app takes the keys back."""
@@ -102,6 +123,9 @@ class Prompt(Vertical):
         super().__init__(id=id)
         self.kind = ""
         self._message = ""
+        self.completes_paths = False  # Tab completes file names (the save and open prompts)
+        self._hint = ""
+        self._error = False  # the message is a refusal: editing the text brings the hint back
 
     def compose(self) -> ComposeResult:
         with Horizontal():
@@ -122,14 +146,16 @@ class Prompt(Vertical):
         """The line under the input as plain text (for tests and the app)."""
         return self._message
 
-    def open(self, kind: str, label: str, value: str = "", hint: str = "") -> None:
+    def open(self, kind: str, label: str, value: str = "", hint: str = "", paths: bool = False) -> None:
         """Show the prompt with ``value`` offered and take the keyboard. The offer is selected,
         as an address bar's is: typing replaces it, an arrow key keeps it to edit (``g``,
         ``1 1``, Enter must mean (1, 1), not the last goal with "1 1" appended)."""
         self.kind = kind
+        self.completes_paths = paths
         self.query_one("#prompt-label", Label).update(label)
         self.input.value = value
-        self.say(hint or "Enter to confirm, Escape to close")
+        self._hint = hint or "Enter to confirm, Escape to close"
+        self.say(self._hint)
         self.display = True
         self.input.focus()
         self.input.selection = Selection(0, len(value))
@@ -137,9 +163,19 @@ class Prompt(Vertical):
     def say(self, text: str, error: bool = False) -> None:
         """A line under the input: a hint, or why the text was refused."""
         self._message = text
+        self._error = error
         self.query_one("#prompt-message", Static).update(
-            Text(text, style=ERROR_STYLE if error else HINT_STYLE, no_wrap=True,
-                 overflow="ellipsis"))
+            Text(text, style=ERROR_STYLE if error else HINT_STYLE, overflow="ellipsis"))
+
+    def action_complete(self) -> None:
+        """Tab: complete the file name as a shell would (nothing in the goal prompt)."""
+        if not self.completes_paths:
+            return
+        completion = complete_path(self.input.value, Path.cwd())
+        self.input.value = completion.text
+        self.input.cursor_position = len(completion.text)
+        if completion.choices:
+            self.say(completion.choices_line())
 
     def action_close(self) -> None:
         self.close()
@@ -152,6 +188,10 @@ class Prompt(Vertical):
         self.kind = ""
         self.screen.set_focus(None)
         self.post_message(self.Closed())
+
+    def on_input_changed(self, _event: Input.Changed) -> None:
+        if self._error:
+            self.say(self._hint)
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
         event.stop()

@@ -16,7 +16,7 @@ def lidar_message(snap: SessionSnapshot) -> tuple[str, ...]:
     """Text over the sweep while there is nothing (or nothing fresh) to draw."""
     link = snap.link
     if snap.feedback is None:
-        return (f"no data from {link.base_address} yet", "still trying")
+        return (f"no data from {link.base_address} yet", f"lidar {link.lidar_address}: still trying")
     if snap.scan is None:
         return (f"no scan from {link.lidar_address} yet", "still trying")
     if not link.lidar_alive:
