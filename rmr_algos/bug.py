@@ -303,10 +303,16 @@ class TangentBug:
                 self._go(BugState.LEAVE_WALL, f"free space {view.d_reach:.2f} m from the goal in "
                          f"sight, nearer than d_followed {ep.d_followed:.2f} m: leaving the boundary")
                 return None
+            ep.look_for_mouths(view, c)
         if ep.engaged:
             ep.time += dt
             if ep.closed_loop(here, pose.theta, c):
                 lap = f"went round the boundary ({ep.length:.1f} m) back to where the following began"
+                if not (ep.tight or ep.mouth):
+                    self._go(BugState.FAILED, f"{lap}, d_followed {ep.d_followed:.2f} m never beaten, and "
+                             f"no opening narrower than {2 * c.wall_distance:.2f} m on the way: "
+                             "the goal cannot be reached")
+                    return None
                 if not ep.tight:
                     self._go(BugState.FOLLOW_WALL, f"{lap}, d_followed {ep.d_followed:.2f} m never "
                              f"beaten: once more at {c.tight_wall_distance:.2f} m from the wall, for "

@@ -17,7 +17,7 @@ import numpy as np
 
 from rmr_algos.bug_config import BugConfig
 from rmr_algos.bug_follow import WallView, nearest_on_side
-from rmr_algos.bug_view import ScanView, hit_near
+from rmr_algos.bug_view import ScanView, hit_near, mouth_in
 from rmr_algos.geometry import wrap_angle
 
 __all__ = ["Episode", "run_limit"]
@@ -25,6 +25,7 @@ __all__ = ["Episode", "run_limit"]
 Point = tuple[float, float]
 ALIGNED_RAD = math.radians(30.0)  # the wall this near abeam: following proper, the loop starts
 FOLLOWED_NEAR_M = 0.6  # the wall followed farther than this: lost, any wall on the side will do
+MOUTH_TOLERANCE_M = 0.05  # a mouth up to this much wider than twice the wall distance may still be one
 
 
 @dataclass
@@ -44,12 +45,22 @@ class Episode:
     followed: Point | None = None  # the hit followed now (world)
     hit: int | None = None  # its index in the latest scan
     tight: bool = False  # the second lap, nearer the wall
+    mouth: bool = False  # this lap saw a mouth that only the second lap may take
 
     def wall(self, config: BugConfig) -> tuple[float, float]:
         """The set distance to the wall and the speed of this lap."""
         if self.tight:
             return config.tight_wall_distance, min(config.tight_speed, config.max_speed)
         return config.wall_distance, config.follow_speed
+
+    def look_for_mouths(self, view: ScanView, config: BugConfig) -> None:
+        """Note a mouth the body fits through but the first lap may take for wall: narrower
+        than twice the wall distance (plus ``MOUTH_TOLERANCE_M`` for the noise), wider than
+        twice the stop radius. Only such a mouth is a reason to go round again."""
+        if not (self.engaged and not self.tight and not self.mouth):
+            return
+        self.mouth = mouth_in(view, 2.0 * config.stop_radius, 2.0 * config.wall_distance + MOUTH_TOLERANCE_M,
+                              config.discontinuity_jump, config.followed_range)
 
     def again_tight(self, here: Point, heading: float) -> None:
         """Round once more, nearer the wall: the first lap, at ``wall_distance``, takes a

@@ -28,7 +28,7 @@ from rmr_algos.bug_scan import (
 )
 from rmr_algos.transform import Pose
 
-__all__ = ["ScanView", "read_scan", "boundary_distance", "hit_near", "hit_steps", "ENDPOINT_FRACTIONS"]
+__all__ = ["ScanView", "read_scan", "boundary_distance", "hit_near", "hit_steps", "mouth_in", "ENDPOINT_FRACTIONS"]
 
 # An endpoint's target is pulled in to these fractions of its offset until clear of every hit:
 # 0.35 m, 0.30 m, 0.26 m by default, so that a gap of 0.55 m still has a target in its middle.
@@ -118,3 +118,31 @@ def hit_steps(points: np.ndarray, rays: np.ndarray, n_rays: int) -> np.ndarray:
     steps = np.hypot(nxt[:, 0] - points[:, 0], nxt[:, 1] - points[:, 1])
     adjacent = (np.roll(rays, -1) - rays) % n_rays == 1
     return np.where(adjacent | (points.shape[0] == 1), steps, np.inf)
+
+
+def mouth_in(view: ScanView, narrowest: float, widest: float, depth: float, near: float) -> bool:
+    """Whether the scan shows a mouth between ``narrowest`` and ``widest`` wide: an endpoint's
+    tip within ``near`` of the lidar (farther off, occlusion and grazing make mouths of nothing)
+    that far from what lies on the side of its gap, at a range within ``depth`` of its own:
+    another tip whose gap faces it (a door's jambs), or a hit of another stretch of boundary (a
+    box beside a wall). Not a mouth: the two ends of one box's face (their gaps face away), or
+    a wall seen edge-on, split where its hits step apart (one behind the other). Seen askew a
+    mouth reads wider than it is, but the lap that passes it sees it from in front."""
+    tips = view.tips
+    if tips.shape[0] == 0:
+        return False
+    ox, oy = view.origin
+    n = tips.shape[0]
+    others = np.concatenate((tips, view.hits))
+    bearing = np.arctan2(others[:, 1] - oy, others[:, 0] - ox)
+    reach = np.hypot(others[:, 0] - ox, others[:, 1] - oy)
+    turn = np.angle(np.exp(1j * (bearing[None, :] - bearing[:n, None])))  # from each tip to each other
+    on_gap_side = np.sign(turn) == view.sides[:, None]
+    faces_back = np.ones_like(on_gap_side)
+    faces_back[:, :n] = np.sign(-turn[:, :n]) == view.sides[None, :]  # a tip's gap must face this one
+    other_stretch = np.ones_like(on_gap_side)
+    other_stretch[:, n:] = view.end_labels[:, None] != view.labels[None, :]
+    level = (np.abs(reach[:n, None] - reach[None, :]) < depth) & (reach[:n, None] <= near)
+    apart = np.hypot(tips[:, 0, None] - others[None, :, 0], tips[:, 1, None] - others[None, :, 1])
+    wide = (apart >= narrowest) & (apart <= widest)
+    return bool(np.any(on_gap_side & faces_back & other_stretch & level & wide))

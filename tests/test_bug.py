@@ -185,16 +185,18 @@ def test_a_corridor_closed_at_its_end_is_left_and_gone_round() -> None:
 # ---- unreachable: a closed loop, in bounded time ----
 
 @pytest.mark.parametrize("name", UNREACHABLE)
-def test_an_enclosed_goal_fails_after_going_round_the_boundary_twice(name: str) -> None:
-    """The first lap at the wall distance, the second nearer (through passages the first took
-    for walls); then "cannot be reached", in bounded time."""
+def test_an_enclosed_goal_fails_after_one_lap_when_no_narrow_mouth_was_passed(name: str) -> None:
+    """The first lap at the wall distance passed no mouth narrower than twice that distance
+    (that the second lap, nearer the wall, could take): "cannot be reached" after it, in the
+    time of one lap (two laps took 40 s on both worlds)."""
     run = run_case(name)
     bug = run.bug
     assert bug.failed and not bug.done
     assert "cannot be reached" in bug.reason and "went round the boundary" in bug.reason
+    assert "no opening narrower than 0.60 m" in bug.reason
     laps = [tr for tr in bug.transitions if tr.from_state is S.FOLLOW_WALL and "went round" in tr.reason]
-    assert [tr.to_state for tr in laps] == [S.FOLLOW_WALL, S.FAILED]
-    assert run.t_end < 70.0  # two laps of a small boundary, not a timeout
+    assert [tr.to_state for tr in laps] == [S.FAILED]
+    assert run.t_end < 30.0  # one lap of a small boundary, not a timeout
     assert run.bumper_bits == 0 and run.min_clearance > 0.03
     assert run.commands_after[-1] == (0.0, 0.0)  # it brakes to a stop and stays there
     check_log(run)

@@ -95,3 +95,22 @@ def test_no_progress_in_a_pipe() -> None:
     done = on_pipes(["run", "--goal", "2.5,1.5", "--json"])
     assert done.returncode == 0 and done.stderr == ""
     assert json.loads(done.stdout)["reached"]
+
+
+def test_the_console_says_a_moved_goal_as_run_does() -> None:
+    """The brain's own outcome (the console's status line and log) names where the robot went
+    when the goal lay closer to a wall than it fits, not "reached (5.50, 6.85)"."""
+    from rmr_tui.wiring import simulated_system
+
+    system = simulated_system()
+    system.session.start()
+    system.step_virtual(1.0)
+    assert system.session.go_to(5.5, 6.85).accepted
+    for _ in range(90):
+        system.step_virtual(1.0)
+        last = system.session.snapshot().nav.last
+        if last is not None:
+            break
+    assert last is not None and last.reached, last
+    assert last.reason.startswith("reached (") and "the goal (5.50, 6.85) is closer to a wall" in last.reason
+    assert "the goal (5.50, 6.85) is closer to a wall" in " ".join(system.session.snapshot().events)

@@ -10,9 +10,7 @@ from __future__ import annotations
 
 import asyncio
 import io
-import os
-import subprocess
-import sys
+import signal
 from datetime import datetime
 from pathlib import Path
 
@@ -21,9 +19,10 @@ from textual.geometry import Region
 
 from rmr_algos.odometry import Pose
 from rmr_tui.brain.interface import NavPhase
+from rmr_tui.render.glyphs import ASCII, UNICODE
 from rmr_tui.render.map_fit import follow_centre, known_extent
 from rmr_tui.ui.app import RmrApp
-from rmr_tui.ui.encoding import encoding_refusal
+from rmr_tui.ui.encoding import terminal_glyphs
 from rmr_tui.ui.help import HelpScreen
 from rmr_tui.ui.keybar import KeyBar
 from rmr_tui.ui.keys import BINDINGS, GROUPS
@@ -33,6 +32,8 @@ from rmr_tui.ui.message_log import MessageLog
 from rmr_tui.ui.panels import STATUS_HOLD_S, PosePanel, StatusLine, TelemetryPanel
 from rmr_tui.ui.prompt import Prompt
 from rmr_tui.wiring import simulated_system
+from tests.pty_run import on_terminal
+from tests.screen_replay import replay
 from tests.test_ui_map import settle, started
 
 SIZE = (80, 24)
@@ -433,16 +434,16 @@ def test_a_status_line_cut_at_the_screen_width_ends_with_an_ellipsis():
 
 # ---- 9: a terminal that is not UTF-8 ----
 
-def test_a_non_utf8_terminal_gets_one_line_and_exit_2_not_escape_text():
-    env = {**os.environ, "PYTHONIOENCODING": "latin-1"}
-    done = subprocess.run([sys.executable, "-m", "rmr_tui"], env=env, stdin=subprocess.DEVNULL,
-                          capture_output=True, timeout=120)
-    err = done.stderr.decode("latin-1")
-    assert done.returncode == 2, err
-    assert err.count("\n") == 1 and "not UTF-8" in err and "LANG=C.UTF-8" in err
-    assert "\\u" not in err and "\x1b[" not in err  # nothing was drawn
+def test_a_non_utf8_terminal_gets_the_console_in_ascii_not_escape_text():
+    """Latin-1 has no braille, arrows or box lines: the console runs and draws in ASCII."""
+    ran = on_terminal([], seconds=3.0, env={"PYTHONIOENCODING": "latin-1"})
+    assert ran.code == 128 + signal.SIGINT, ran.output[-400:]
+    assert "\\u" not in ran.output and not any(0x2500 <= ord(c) < 0x2900 for c in ran.output)
+    screen = replay(ran.output, *SIZE)
+    assert screen[0].startswith("+- Map"), "\n".join(screen)
+    assert any(set(row[1:39]) & set(">^<v") for row in screen[1:19]), "\n".join(screen)
 
 
-def test_a_utf8_terminal_is_accepted():
-    assert encoding_refusal(io.TextIOWrapper(io.BytesIO(), encoding="UTF-8")) is None
-    assert "ascii" in encoding_refusal(io.TextIOWrapper(io.BytesIO(), encoding="ascii"))
+def test_a_utf8_terminal_keeps_braille():
+    assert terminal_glyphs(io.TextIOWrapper(io.BytesIO(), encoding="UTF-8")) is UNICODE
+    assert terminal_glyphs(io.TextIOWrapper(io.BytesIO(), encoding="ascii")) is ASCII

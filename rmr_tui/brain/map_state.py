@@ -19,16 +19,19 @@ from rmr_algos.mapio import MapFormatError, save_map
 from rmr_algos.mapping import PAUSE_LIMIT, PAUSE_TURNING, Mapper, scan_to_world
 from rmr_algos.odometry import Pose
 from rmr_algos.own_map import OwnMapLocaliser
+from rmr_algos.transform import IDENTITY, compose, invert
 from rmr_tui.brain.config import BrainConfig
 from rmr_tui.brain.interface import MappingState, Refusal, Result
 from rmr_tui.brain.known_map import KnownMap, load_known_map
 from rmr_tui.link.lidar import Scan
 
-__all__ = ["MapState", "TRAIL_STEP_M", "TRAIL_POINTS"]
+__all__ = ["MapState", "TRAIL_STEP_M", "TRAIL_POINTS", "NO_MAP_FOR_POSE"]
 
 TRAIL_STEP_M = 0.05  # the driven path is remembered at this spacing
 TRAIL_POINTS = 20000  # 1 km of trail at that spacing
 NO_HITS = np.zeros((0, 2))
+NO_MAP_FOR_POSE = ("pose not set: no map is open, and the map being built is in the frame the robot "
+                   "started in, so a new pose would only misplace it (o opens a map)")
 _PAUSES = {PAUSE_TURNING: MappingState.PAUSED_TURNING, PAUSE_LIMIT: MappingState.PAUSED_LIMIT}
 
 
@@ -50,12 +53,14 @@ class MapState:
         ``config`` says not to) the pose is matched against the map being built."""
         self.config = config
         start = config.start
+        self.given = grid is not None  # a map was given (or opened): a pose may be set on it
         if grid is None:
             grid = OccupancyGrid.around(start.x, start.y, resolution=config.map_resolution_m)
             if localiser is None and config.localise and own_map_wanted(config):
                 localiser = OwnMapLocaliser(config.localiser)
         self.mapper = Mapper(grid, config.mapping)
         self.localiser = localiser
+        self.correction = IDENTITY  # map -> odometry with no localiser: only a pose set moves it
         self.turn_rate = 0.0  # rad/s, from the gyro: a fast turn smears a scan
         self._trail: deque[tuple[float, float]] = deque([(start.x, start.y)], maxlen=TRAIL_POINTS)
         self._trail_array: np.ndarray | None = None  # built on demand, dropped on append
@@ -69,7 +74,28 @@ class MapState:
 
     def pose(self, odometry: Pose) -> Pose:
         """``odometry`` in the map's frame (corrected by the localiser, if there is one)."""
-        return self.localiser.correct(odometry) if self.localiser is not None else odometry
+        if self.localiser is not None:
+            return self.localiser.correct(odometry)
+        return compose(self.correction, odometry).wrapped()
+
+    def set_pose(self, odometry: Pose, pose: Pose) -> Result:
+        """Say where the robot is on the map (RViz's 2D Pose Estimate): the map -> odometry
+        correction becomes the one that puts ``odometry`` at ``pose``, the localiser matches
+        from there (as uncertain as its basin) and the trail starts afresh. Refused with no
+        map given: the map being built is odometry's own, and nothing else to place it on."""
+        if not self.given:
+            return Result.refused(Refusal.NO_MAP, NO_MAP_FOR_POSE)
+        correction = compose(pose, invert(odometry)).wrapped()
+        if self.localiser is not None:
+            self.localiser.reset(correction)
+        else:
+            self.correction = correction
+        self._trail.clear()
+        self._trail.append((pose.x, pose.y))
+        self._trail_array = None
+        if self._scan_at is not None:  # the latest scan is drawn round the new pose
+            self._scan_at, self._hits = (self._scan_at[0], pose), None
+        return Result.ok()
 
     def remember(self, pose: Pose) -> None:
         """Add ``pose`` to the trail once it is ``TRAIL_STEP_M`` from the last point."""
@@ -134,6 +160,8 @@ class MapState:
         if isinstance(known, str):
             return Result.refused(Refusal.MAP_FILE, known)
         self.mapper.grid = known.grid
+        self.given = True
+        self.correction = IDENTITY
         # The given map replaces the one built so far, and with it the own map's localiser.
         self.localiser = MapLocaliser(known.field, self.config.localiser) if self.config.localise else None
         return Result.ok(f"map loaded: {path}")

@@ -14,6 +14,7 @@ from dataclasses import replace
 from rmr_algos.grid import OccupancyGrid
 from rmr_algos.odometry import Pose
 from rmr_algos.planning import PLANNERS
+from rmr_tui.brain.arrival import arrival_text, moved_end
 from rmr_tui.brain.config import BrainConfig
 from rmr_tui.brain.interface import IDLE, NavigatorKind, NavStatus, Outcome, PlannerName, Point, Refusal, Result
 from rmr_tui.brain.navigation import NAVIGATORS, BugNavigation, Navigation, Navigator
@@ -108,7 +109,7 @@ class NavigationRunner:
         if navigation.finished:
             if navigation.reached:
                 goal = navigation.goal
-                self.end(f"reached ({goal[0]:.2f}, {goal[1]:.2f})", reached=True)
+                self.end(arrival_text(goal, moved_end(goal, navigation.path)), reached=True)
             elif isinstance(navigation, Navigation) and not navigation.ever_planned:
                 self.end(f"no path: {navigation.failure}")
             else:

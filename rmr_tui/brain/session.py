@@ -15,7 +15,7 @@ from pathlib import Path
 from rmr_algos.grid import OccupancyGrid
 from rmr_algos.localisation import MapLocaliser
 from rmr_algos.map_limits import MAX_COORDINATE_M
-from rmr_algos.odometry import Odometry
+from rmr_algos.odometry import Odometry, Pose
 from rmr_tui.brain.config import BrainConfig
 from rmr_tui.brain.driver import Driver, Parts
 from rmr_tui.brain.events import EventLog
@@ -162,6 +162,30 @@ class Session:
             return self._say(refused)
         self.parts.nav.goal = (float(x), float(y))
         return self.navigate()
+
+    def set_pose(self, x: float, y: float, theta: float | None = None) -> Result:
+        """Say where the robot is on the map (x, y metres, ``theta`` radians; None keeps the
+        heading), as RViz's 2D Pose Estimate: the localiser starts from there. A navigation
+        running is cancelled and the robot stopped first: its path and progress were worked
+        out from the pose now said to be wrong. Refused with no map to set it on."""
+        refused = _bad_points([(x, y)], "pose")
+        if refused is None and theta is not None and not math.isfinite(theta):
+            refused = Result.refused(Refusal.BAD_INPUT, "the heading must be a finite number")
+        if refused is not None:
+            return self._say(refused)
+        p = self.parts
+        heading = p.pose.theta if theta is None else float(theta)
+        pose = Pose(float(x), float(y), heading).wrapped()
+        if not p.maps.given:
+            return self._say(p.maps.set_pose(p.odometry.pose, pose))
+        if p.nav.navigation is not None:
+            p.nav.end("navigation cancelled: the pose was set")
+            p.guard.ramp.reset()
+        if not p.guard.shut_down and (p.guard.moving or p.teleop.current != ZERO):
+            p.halt()
+        p.maps.set_pose(p.odometry.pose, pose)
+        return self._say(Result.ok(f"pose set: ({pose.x:.2f}, {pose.y:.2f}) heading "
+                                   f"{math.degrees(pose.theta):.0f} deg; the localiser starts from there"))
 
     def navigate(self) -> Result:
         """Go to the goal with the chosen navigator (the planner, or the bug with no map)."""

@@ -12,13 +12,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from rmr_algos.planning import GOAL_SNAP_M
+from rmr_tui.brain.arrival import MOVED_M, SAME_GOAL_M, arrival_text
 from rmr_tui.brain.interface import NavStatus
 from rmr_tui.brain.navigation import Point
-
-MOVED_M = 0.001  # a path that ends farther than this from the goal went somewhere else
-# A path end farther than the planner ever moves a goal belongs to another leg of a tour.
-SAME_GOAL_M = 2 * GOAL_SNAP_M
 
 __all__ = ["PathEnd", "moved_reason"]
 
@@ -44,7 +40,5 @@ class PathEnd:
 
 
 def moved_reason(goal: Point, moved_to: Point) -> str:
-    """The outcome of a run that arrived at a moved goal, in the user's words."""
-    off_cm = 100 * math.dist(goal, moved_to)
-    return (f"reached ({moved_to[0]:.2f}, {moved_to[1]:.2f}): the goal ({goal[0]:.2f}, {goal[1]:.2f}) is closer to "
-            f"a wall than the robot fits, so it went to the nearest point where it does, {off_cm:.1f} cm away")
+    """The outcome of a run that arrived at a moved goal (``arrival_text``)."""
+    return arrival_text(goal, moved_to)

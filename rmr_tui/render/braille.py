@@ -8,7 +8,7 @@ lidar scan of hundreds of points costs a few numpy calls, not a Python loop.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
 import numpy as np
 from rich.segment import Segment
@@ -103,6 +103,18 @@ def bits_to_rows(bits: np.ndarray, blank: str = BLANK) -> list[str]:
     flat = np.ascontiguousarray(codes, dtype="<u4").tobytes().decode("utf-32-le")
     w = bits.shape[1]
     return [flat[i * w:(i + 1) * w] for i in range(bits.shape[0])]
+
+
+def cell_rows(bits: np.ndarray, codes: np.ndarray, chars: Mapping[int, str] | None) -> list[str]:
+    """The cells as text: braille from their dots, or, where the terminal cannot show braille
+    (``chars`` given), one character per cell looked up by its ``codes`` (unknown codes blank)."""
+    if chars is None:
+        return bits_to_rows(bits)
+    table = np.full(max([0, *chars]) + 1, BLANK, dtype="<U1")
+    for code, char in chars.items():
+        table[code] = char
+    picked = np.where((codes >= 0) & (codes < len(table)), table[np.clip(codes, 0, len(table) - 1)], BLANK)
+    return ["".join(row) for row in picked]
 
 
 Line = list[Segment]  # one row of styled text, as Rich draws it (a Textual Strip wraps one)

@@ -1,10 +1,13 @@
-"""The occupancy map in braille, north up: x to the right, y up, in the map (world) frame.
+"""The occupancy map in braille (ASCII where the terminal has no UTF-8), north up: x to the
+right, y up, in the map (world) frame.
 
 Braille dots carry no colour of their own, so each character cell gets one foreground colour
 (the most important layer among its dots: robot, goal, path, scan hits, walls, trail) and one
 background: dark grey where the cell is mostly known free, the terminal's own where it is
 unknown. Occupied cells are max-pooled into dots, so a one-cell wall never vanishes when
-zoomed out; the free fraction is mean-pooled per character cell.
+zoomed out; the free fraction is mean-pooled per character cell. Without braille
+(``rmr_tui.render.glyphs``) the same layer that picks a cell's colour picks one ASCII
+character for it, and free cells show a dot, as colour alone may not come through.
 
 ``MapFrame`` draws a scene into lines of Rich segments; the console's map panel
 (``rmr_tui.ui.map_view``) shows them, and ``rmr-tui map show`` prints them, with no Textual.
@@ -22,7 +25,8 @@ from rich.style import Style
 from rmr_algos.grid import OccupancyGrid
 from rmr_algos.kinematics import ROBOT_RADIUS_M
 from rmr_algos.odometry import Pose
-from rmr_tui.render.braille import DOTS_PER_CELL_X, DOTS_PER_CELL_Y, BrailleCanvas, Line, bits_to_rows, runs_to_line
+from rmr_tui.render.braille import DOTS_PER_CELL_X, DOTS_PER_CELL_Y, BrailleCanvas, Line, cell_rows, runs_to_line
+from rmr_tui.render.glyphs import UNICODE, CellChars, Glyphs, current
 
 # Zoom levels in metres per dot (a dot is square on a usual 1:2 terminal font).
 M_PER_DOT: tuple[float, ...] = (0.0125, 0.025, 0.05, 0.1, 0.2, 0.4)
@@ -36,15 +40,17 @@ LINE_SAMPLES_PER_DOT = 2.0
 EDGE_NUDGE_CELLS = 1e-6  # bin edges on a cell centre all fall the same way, despite rounding
 MAX_LINE_SAMPLES_PER_VIEW = 8
 
-# Headings in eighths of a turn, counter-clockwise from +x (east).
-ROBOT_ARROWS = "→↗↑↖←↙↓↘"
-GOAL_MARK = "✕"
-WAYPOINT_MARK = "•"
-ORIGIN_MARK = "+"
+# The Unicode marks (the ASCII ones are in rmr_tui.render.glyphs); headings in eighths of a
+# turn, counter-clockwise from +x (east).
+ROBOT_ARROWS = UNICODE.robot_arrows
+GOAL_MARK = UNICODE.goal
+WAYPOINT_MARK = UNICODE.waypoint
+ORIGIN_MARK = UNICODE.origin
 TOUR_MARKS = "123456789abcdefghijklmnopqrstuvwxyz"
 
 # Cell layers; a later one wins the colour of a cell it shares.
 BLANK, TRAIL, WALL, HIT, PATH, ORIGIN, WAYPOINT, TOUR, GOAL, ROBOT, MESSAGE = range(11)
+FREE_CELL = MESSAGE + 1  # a blank cell over free floor: a character of its own, no layer's colour
 FOREGROUND: dict[int, Style] = {
     BLANK: Style(),
     TRAIL: Style(color="grey50"),
@@ -239,17 +245,28 @@ def tour_mark(number: int) -> str:
     return TOUR_MARKS[(number - 1) % len(TOUR_MARKS)]
 
 
-def robot_arrow(theta: float) -> str:
-    """The arrow nearest to the heading (north up, counter-clockwise positive)."""
-    eighth = int(round(theta / (math.pi / 4))) % len(ROBOT_ARROWS)
-    return ROBOT_ARROWS[eighth]
+def robot_arrow(theta: float, arrows: str = ROBOT_ARROWS) -> str:
+    """The arrow nearest to the heading (north up, counter-clockwise positive), among
+    ``arrows`` evenly spaced round the turn from east."""
+    step = int(round(theta / (2 * math.pi / len(arrows)))) % len(arrows)
+    return arrows[step]
+
+
+def cell_chars(cells: CellChars | None) -> dict[int, str] | None:
+    """Each layer's character where braille cannot be drawn (None: braille)."""
+    if cells is None:
+        return None
+    return {TRAIL: cells.trail, WALL: cells.wall, HIT: cells.hit, PATH: cells.path,
+            ROBOT: cells.robot, FREE_CELL: cells.free}
 
 
 class MapFrame:
     """Renders scenes for one view; keeps the pooled grid while the grid does not change."""
 
-    def __init__(self, view: MapTransform) -> None:
+    def __init__(self, view: MapTransform, glyphs: Glyphs | None = None) -> None:
         self.view = view
+        self.glyphs = glyphs if glyphs is not None else current()
+        self._chars = cell_chars(self.glyphs.cells)
         self._grid_key: tuple[int, int] | None = None
         self._walls = np.zeros((view.dot_height, view.dot_width), dtype=bool)
         self._background = np.zeros((view.height, view.width), dtype=bool)
@@ -296,16 +313,18 @@ class MapFrame:
         for kind, layer_bits in layers:
             bits |= layer_bits
             layer[layer_bits != 0] = kind
-        rows = [list(r) for r in bits_to_rows(bits)]
+        codes = np.where((layer == BLANK) & self._background, FREE_CELL, layer)
+        rows = [list(r) for r in cell_rows(bits, codes, self._chars)]
 
-        marks: list[tuple[float, float, str, int]] = [(0.0, 0.0, ORIGIN_MARK, ORIGIN)]
+        g = self.glyphs
+        marks: list[tuple[float, float, str, int]] = [(0.0, 0.0, g.origin, ORIGIN)]
         if len(scene.path) <= MAX_WAYPOINT_MARKS:
-            marks += [(x, y, WAYPOINT_MARK, WAYPOINT) for x, y in scene.path]
+            marks += [(x, y, g.waypoint, WAYPOINT) for x, y in scene.path]
         marks += [(x, y, tour_mark(n), TOUR) for n, (x, y) in enumerate(scene.tour, start=1)]
         if scene.goal is not None:
-            marks.append((scene.goal[0], scene.goal[1], GOAL_MARK, GOAL))
+            marks.append((scene.goal[0], scene.goal[1], g.goal, GOAL))
         if pose is not None:
-            marks.append((pose.x, pose.y, robot_arrow(pose.theta), ROBOT))
+            marks.append((pose.x, pose.y, robot_arrow(pose.theta, g.robot_arrows), ROBOT))
         for x, y, char, kind in marks:
             cell = view.to_cell(x, y)
             if cell is not None and layer[cell[1], cell[0]] <= kind:

@@ -32,7 +32,7 @@ from rmr_tui.brain.interface import BrainFace
 from rmr_tui.brain.snapshot import SessionSnapshot
 from rmr_tui.exits import arm_watchdog, install_stop_signals
 from rmr_tui.ui.commands import ConsoleCommands
-from rmr_tui.ui.encoding import BAD_TERMINAL_EXIT, encoding_refusal
+from rmr_tui.ui.encoding import prepare_terminal
 from rmr_tui.ui.help import HelpScreen, help_text
 from rmr_tui.ui.keybar import KeyBar
 from rmr_tui.ui.keys import BINDINGS
@@ -118,13 +118,10 @@ class RmrApp(PromptActions):
     # ---- life cycle ----
 
     async def run_async(self, *args: Any, **kwargs: Any) -> None:
-        """Run, unless the terminal cannot show braille and box lines (not UTF-8): then one
-        line says so and the return code is 2, before anything is drawn."""
-        refusal = None if kwargs.get("headless") else encoding_refusal(sys.__stderr__)
-        if refusal is not None:
-            print(refusal, file=sys.__stderr__)
-            self._return_code = BAD_TERMINAL_EXIT
-            return None
+        """Run; on a terminal that cannot show braille and box lines (not UTF-8) everything is
+        drawn in ASCII (``rmr_tui.ui.encoding``), chosen before anything is drawn."""
+        if not kwargs.get("headless"):
+            prepare_terminal(self, sys.__stderr__)
         return await super().run_async(*args, **kwargs)
 
     def on_mount(self) -> None:
@@ -256,6 +253,9 @@ class RmrApp(PromptActions):
         lidar.set_class(wide and self.left_view == LIDAR, "zoom-target")
 
     def on_map_view_goal_picked(self, message: MapView.GoalPicked) -> None:
+        """A click: the robot's pose while the pose prompt is open (``u``), else the goal."""
+        if self.pose_picked(message.x, message.y):
+            return
         self.session.set_goal(message.x, message.y)
         self.refresh_frame()
 

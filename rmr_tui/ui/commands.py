@@ -20,6 +20,8 @@ COMMANDS: tuple[tuple[str, str, str], ...] = (
     ("Switch the navigator", "planner or tangent bug, for Navigate", "intent('cycle_navigator')"),
     ("Switch the planner", "A* or the course's flood fill", "intent('cycle_planner')"),
     ("Mapping on or off", "build the map from the lidar, or not", "intent('toggle_mapping')"),
+    ("Set the robot's pose…", "where it is on the map, as RViz's 2D Pose Estimate: x y heading, or a click",
+     "pose_prompt"),
     ("Open a map…", ".yaml, .pgm, a seed .txt map or a course world", "open_prompt"),
     ("Save the map…", ".yaml (map_server) or .txt (seed map)", "save_prompt"),
     ("Switch the view", "map or lidar sweep", "switch_view"),

@@ -20,6 +20,7 @@ from textual.keys import format_key
 from textual.screen import ModalScreen
 from textual.widgets import Static
 
+from rmr_tui.render.glyphs import current
 from rmr_tui.ui.keys import BINDINGS, GROUPS
 
 __all__ = ["HelpScreen", "help_text", "plain", "EXPLAIN"]
@@ -44,6 +45,8 @@ EXPLAIN: dict[str, str] = {
     "nav.planner": "choose the planner's search: A* or the course's flood fill",
     "map.toggle": "build the map from the lidar, or stop adding to it",
     "map.save": "save the map (.yaml + .pgm for map_server, or a .txt seed map); asks before overwriting",
+    "map.pose": "set the robot's pose on the map (RViz's 2D Pose Estimate): type x y heading (deg), "
+                "or click the map (heading kept); the localiser starts there, a navigation is cancelled",
     "map.open": "open a map (.yaml, .pgm, a seed .txt map or a course world); Tab completes names",
     "view.pan_left": "move the map view left (so does dragging it with the mouse)",
     "view.pan_down": "move the map view down",
@@ -59,7 +62,7 @@ EXPLAIN: dict[str, str] = {
     "app.quit_ctrl_c": "the same",
 }
 EXTRA = (
-    "Mouse: click the map to set a goal (n goes), wheel zooms, drag pans.",
+    "Mouse: click the map to set a goal (n goes), or the robot's pose after u; wheel zooms, drag pans.",
     "Ctrl-P: the command palette, every action by name.",
 )
 KEY_COLUMN = 12
@@ -73,7 +76,16 @@ BY_ID = {b.id: b for b in BINDINGS if isinstance(b, Binding) and b.id}
 def shown_keys(binding_id: str, keymap: dict[str, str]) -> str:
     """'w ↑': the keys bound now (the user's keymap wins), as a person types them."""
     keys = keymap.get(binding_id) or BY_ID[binding_id].key
-    return " ".join(format_key(key) for key in keys.split(",") if key)
+    ascii_only = current().cells is not None  # an ASCII terminal: "up", not an arrow
+    shown = (_typed(key, ascii_only) for key in keys.split(",") if key)
+    return " ".join(shown)
+
+
+def _typed(key: str, ascii_only: bool) -> str:
+    """How a person types ``key``: Textual's form (an arrow for "up"), or, where the terminal
+    cannot show that, the key's own name."""
+    shown = format_key(key)
+    return key if ascii_only and not shown.isascii() else shown
 
 
 def help_text(words: dict[str, str], keymap: dict[str, str]) -> Table:
@@ -86,8 +98,8 @@ def help_text(words: dict[str, str], keymap: dict[str, str]) -> Table:
         table.add_row(Text(title, GROUP_STYLE), "")
         for binding_id in ids:
             binding = BY_ID[binding_id]
-            line = Text(words.get(binding_id, binding.description), WORD_STYLE)
-            line.append(f": {EXPLAIN[binding_id]}", "")
+            line = Text(current().translate(words.get(binding_id, binding.description)), WORD_STYLE)
+            line.append(current().translate(f": {EXPLAIN[binding_id]}"), "")
             table.add_row(Text(shown_keys(binding_id, keymap), KEY_STYLE), line)
         table.add_row("", "")
     for extra in EXTRA:

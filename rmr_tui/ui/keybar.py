@@ -12,6 +12,8 @@ from rich.text import Text
 from textual.screen import Screen
 from textual.widgets import Static
 
+from rmr_tui.render.glyphs import current
+
 KEY_STYLE = "bold"
 DESCRIPTION_STYLE = ""
 ENTRY_GAP = " "
@@ -60,7 +62,8 @@ class KeyBar(Static):
                 continue
             seen.add(binding.action)
             words = self._words.get(binding.id or "", binding.description)
-            out.append((self.app.get_key_display(binding), words))
+            glyphs = current()  # an ASCII terminal gets words for the arrows (render.glyphs)
+            out.append((glyphs.translate(self.app.get_key_display(binding)), glyphs.translate(words)))
         return out
 
     def _rebuild(self) -> None:

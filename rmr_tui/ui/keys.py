@@ -4,7 +4,8 @@ Drive keys are priority bindings so that no widget that might take focus later c
 the arrows or the space bar. While the prompt is open the app disables every binding except
 quitting (``RmrApp.check_action``), so the keys typed there reach the prompt instead.
 ``g`` takes a goal and goes with the chosen navigator, as ``n`` does to the goal already set;
-``b`` chooses the navigator (planner or bug); ``p`` always plans. The descriptions here are
+``b`` chooses the navigator (planner or bug); ``p`` always plans; ``u`` sets the robot's pose
+on the map (RViz's 2D Pose Estimate). The descriptions here are
 the defaults; the key bar and the help screen say what a key does now (``rmr_tui.ui.words``).
 Upper-case letters act as their lower-case keys (caps lock), see ``RmrApp.on_key``.
 """
@@ -35,6 +36,7 @@ BINDINGS: list[BindingType] = [
     Binding("m", "intent('toggle_mapping')", "Mapping off", id="map.toggle"),
     Binding("ctrl+s", "save_prompt", "Save", key_display="^s", id="map.save"),
     Binding("o", "open_prompt", "Open", id="map.open"),
+    Binding("u", "pose_prompt", "Set pose", show=False, id="map.pose"),
     Binding("h", "pan(-1, 0)", "Pan left", key_display="hjkl", show=False, id="view.pan_left"),
     Binding("j", "pan(0, -1)", "Pan down", show=False, id="view.pan_down"),
     Binding("k", "pan(0, 1)", "Pan up", show=False, id="view.pan_up"),
@@ -57,7 +59,7 @@ GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("Drive", ("drive.forward", "drive.back", "drive.left", "drive.right", "drive.stop", "drive.faster",
                "drive.slower", "teleop.mode", "safety.acknowledge")),
     ("Navigate", ("nav.goal", "nav.navigate", "nav.go", "nav.cancel", "nav.navigator", "nav.planner")),
-    ("Map", ("map.toggle", "map.save", "map.open")),
+    ("Map", ("map.toggle", "map.save", "map.open", "map.pose")),
     ("View", ("view.pan_left", "view.pan_down", "view.pan_up", "view.pan_right", "view.zoom_in",
               "view.zoom_out", "view.follow", "view.switch", "view.log")),
     ("Console", ("app.help", "app.quit", "app.quit_ctrl_c")),

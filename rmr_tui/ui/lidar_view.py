@@ -1,4 +1,6 @@
 """The lidar sweep in braille, robot-centred: forward is up, the robot's left is screen left.
+Without braille (``rmr_tui.render.glyphs``) each cell gets one ASCII character for its layer,
+and the robot's centre a ``^``.
 
 A Line API widget: the rows are rebuilt into a strip cache once per new scan, zoom or resize
 (one vectorised pass over the points), and ``render_line`` only hands out cached strips.
@@ -17,7 +19,8 @@ from textual.widget import Widget
 
 from rmr_algos.kinematics import ROBOT_RADIUS_M
 from rmr_tui.link.lidar import Scan
-from rmr_tui.render.braille import DOTS_PER_CELL_X, DOTS_PER_CELL_Y, BrailleCanvas, bits_to_rows, runs_to_line
+from rmr_tui.render.braille import DOTS_PER_CELL_X, DOTS_PER_CELL_Y, BrailleCanvas, cell_rows, runs_to_line
+from rmr_tui.render.glyphs import CellChars, Glyphs, current
 
 # Zoom levels: the radius (m) that fits in the panel. The default fits a 4 m sweep.
 RANGES_M: tuple[float, ...] = (1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0)
@@ -43,6 +46,13 @@ STYLES: dict[int, Style] = {
 }
 
 
+def cell_chars(cells: CellChars | None) -> dict[int, str] | None:
+    """Each layer's character where braille cannot be drawn (None: braille)."""
+    if cells is None:
+        return None
+    return {RING: cells.ring, HIT: cells.hit, ROBOT: cells.robot}
+
+
 def scan_points(scan: Scan, max_range_m: float) -> tuple[np.ndarray, np.ndarray]:
     """Robot-frame (x forward, y left) of the valid returns within ``max_range_m``."""
     keep = np.asarray(scan.valid, dtype=bool) & (np.asarray(scan.ranges) <= max_range_m)
@@ -54,7 +64,11 @@ def scan_points(scan: Scan, max_range_m: float) -> tuple[np.ndarray, np.ndarray]
 class LidarFrame:
     """Everything one frame of the sweep needs, rendered to strips for a given cell size."""
 
-    def __init__(self, width: int, height: int, range_m: float) -> None:
+    def __init__(self, width: int, height: int, range_m: float, glyphs: Glyphs | None = None) -> None:
+        self.glyphs = glyphs if glyphs is not None else current()
+        self._chars = cell_chars(self.glyphs.cells)
+        # The heading: a chevron of braille dots, or where there are no dots one character.
+        self._centre_mark = self.glyphs.cells.sweep_robot if self.glyphs.cells is not None else ""
         self.width = width
         self.height = height
         self.range_m = range_m
@@ -93,6 +107,8 @@ class LidarFrame:
         radius = ROBOT_RADIUS_M * self.scale
         if radius >= MIN_ROBOT_OUTLINE_DOTS:
             self.robot.circle(self.cx, self.cy, radius)
+        if self._centre_mark:
+            return
         # A chevron pointing forward (up): the heading mark.
         tip = max(MIN_HEADING_DOTS, radius * 1.5)
         half = tip * CHEVRON_HALF_WIDTH
@@ -111,7 +127,10 @@ class LidarFrame:
         layer[self._ring_bits != 0] = RING
         layer[hit_bits != 0] = HIT
         layer[self._robot_bits != 0] = ROBOT
-        rows = [list(r) for r in bits_to_rows(bits)]
+        rows = [list(r) for r in cell_rows(bits, layer, self._chars)]
+        if self._centre_mark:
+            self._overlay(rows, layer, int(self.cy // DOTS_PER_CELL_Y), int(self.cx // DOTS_PER_CELL_X),
+                          self._centre_mark, ROBOT)
         for row, col, text in self.labels:
             self._overlay(rows, layer, row, col, text, LABEL)
         self._overlay_message(rows, layer, message)
@@ -203,8 +222,9 @@ class LidarView(Widget):
             self._update_title()
 
     def _update_title(self) -> None:
-        self.border_title = f"Lidar · {self.range_m:g} m"
-        self.border_subtitle = f"{self._address} · [ ] zoom" if self._address else "[ ] zoom"
+        sep = current().sep
+        self.border_title = f"Lidar {sep} {self.range_m:g} m"
+        self.border_subtitle = f"{self._address} {sep} [ ] zoom" if self._address else "[ ] zoom"
 
     def on_resize(self) -> None:
         self._frame = None

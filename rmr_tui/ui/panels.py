@@ -16,6 +16,7 @@ from textual.widgets import Static
 from rmr_tui.brain.interface import MappingState
 from rmr_tui.brain.snapshot import SessionSnapshot
 from rmr_tui.link.robot_link import LinkView
+from rmr_tui.render.glyphs import UNICODE, Glyphs, current
 from rmr_tui.ui.words import nav_words, navigator_words, planner_words
 
 BATTERY_EMPTY_V = 14.0
@@ -28,7 +29,13 @@ ACTIVE = "bold white on red"
 LOST = "bold reverse red"
 ALIVE = "bold green"
 NAV_STYLE = "bold cyan"
-NAV_STATE_LEAD = "  ↳ "  # the state hangs off the navigator line above it
+
+def state_lead(g: Glyphs) -> str:
+    """The navigation's state hangs off the navigator line above it."""
+    return f"  {g.branch} "
+
+
+NAV_STATE_LEAD = state_lead(UNICODE)
 TELEOP_WORDS = {"latched": "latched", "deadman": "hold"}  # drive keys: latch a speed, or hold to move
 STATUS_HOLD_S = 5.0  # a message stays on the status line this long while a navigation runs
 READY = "ready: drive with wasd or the arrows, g goes to a goal, ? shows every key"
@@ -48,32 +55,39 @@ def _flags(text: Text, title: str, flags: tuple[tuple[str, bool], ...]) -> None:
         text.append(name, ACTIVE if on else DIM)
 
 
-def pose_text(snap: SessionSnapshot) -> Text:
+def _chosen(glyphs: Glyphs | None) -> Glyphs:
+    """The table given, else the one chosen for this terminal (``rmr_tui.render.glyphs``)."""
+    return glyphs if glyphs is not None else current()
+
+
+def pose_text(snap: SessionSnapshot, glyphs: Glyphs | None = None) -> Text:
     """Pose, commanded and target velocities, the drive keys' mode and steps (4 lines)."""
+    g = _chosen(glyphs)
     pose = snap.pose
     v_cmd, w_cmd = snap.commanded
     v_tgt, w_tgt = snap.target
     t = Text(no_wrap=True, overflow="crop")
     t.append("x ", LABEL).append(f"{pose.x:+7.3f}  ")
     t.append("y ", LABEL).append(f"{pose.y:+7.3f}  ")
-    t.append("θ ", LABEL).append(f"{math.degrees(pose.theta):+6.1f}°\n")
-    t.append("v ", LABEL).append(f"{v_cmd:+6.3f} ").append("→", DIM)
+    t.append(f"{g.theta} ", LABEL).append(f"{math.degrees(pose.theta):+6.1f}{g.degree}\n")
+    t.append("v ", LABEL).append(f"{v_cmd:+6.3f} ").append(g.to, DIM)
     t.append(f" {v_tgt:+6.3f} m/s  ")
     if snap.blocked:
         t.append("BLOCKED", ACTIVE)  # the status line says what was commanded
     else:
         t.append("moving" if snap.moving else "stopped", OK if not snap.moving else "bold yellow")
     t.append("\n")
-    t.append("w ", LABEL).append(f"{w_cmd:+6.3f} ").append("→", DIM)
+    t.append("w ", LABEL).append(f"{w_cmd:+6.3f} ").append(g.to, DIM)
     t.append(f" {w_tgt:+6.3f} rad/s\n")
     t.append(f"{TELEOP_WORDS.get(snap.teleop_mode, snap.teleop_mode):<8}", LABEL)
     t.append("step ", LABEL).append(f"{snap.linear_step:.2f} m/s {snap.angular_step:.2f} rad/s")
     return t
 
 
-def pose_title(snap: SessionSnapshot) -> str:
+def pose_title(snap: SessionSnapshot, glyphs: Glyphs | None = None) -> str:
     """'Pose · gyro odometry · Nav': where the pose comes from."""
-    return f"Pose · {snap.odometry_mode} odometry · Nav"
+    sep = _chosen(glyphs).sep
+    return f"Pose {sep} {snap.odometry_mode} odometry {sep} Nav"
 
 
 def mapping_label(snap: SessionSnapshot) -> tuple[str, str]:
@@ -85,19 +99,20 @@ def mapping_label(snap: SessionSnapshot) -> tuple[str, str]:
     return "on", OK
 
 
-def elapsed_label(seconds: float | None) -> str:
+def elapsed_label(seconds: float | None, glyphs: Glyphs | None = None) -> str:
     """'12.3 s' of the running navigation, or a dash while none runs."""
-    return "—" if seconds is None else f"{seconds:.1f} s"
+    return _chosen(glyphs).dash if seconds is None else f"{seconds:.1f} s"
 
 
-def nav_text(snap: SessionSnapshot) -> Text:
+def nav_text(snap: SessionSnapshot, glyphs: Glyphs | None = None) -> Text:
     """Goal with its distance and mapping; the navigator running (or the one g and n will
     start, marked 'next') with its planner and time; the navigation's state and replans (3 lines)."""
+    g = _chosen(glyphs)
     nav = snap.nav
     t = Text(no_wrap=True, overflow="crop")
     t.append("goal ", LABEL)
     if nav.goal is None:
-        t.append("—", DIM)
+        t.append(g.dash, DIM)
     else:
         t.append(f"{nav.goal[0]:+.2f} {nav.goal[1]:+.2f}")
         if nav.goal_distance_m is not None:
@@ -113,35 +128,36 @@ def nav_text(snap: SessionSnapshot) -> Text:
     if kind == "planner":
         t.append(" ").append(planner_words(nav.planner), DIM)
     if nav.running:
-        t.append("  ").append(elapsed_label(nav.elapsed_s))
+        t.append("  ").append(elapsed_label(nav.elapsed_s, g))
     t.append("\n")
-    t.append(NAV_STATE_LEAD, DIM).append(nav_words(nav), NAV_STYLE)
+    t.append(state_lead(g), DIM).append(nav_words(nav), NAV_STYLE)
     if nav.running:
         t.append(f"  {nav.replans} replan{'' if nav.replans == 1 else 's'}",
                  "bold yellow" if nav.replans else DIM)
     return t
 
 
-def pose_nav_text(snap: SessionSnapshot) -> Text:
+def pose_nav_text(snap: SessionSnapshot, glyphs: Glyphs | None = None) -> Text:
     """The Pose panel: where the robot is and what it is doing, then where it is going."""
-    t = pose_text(snap)
+    t = pose_text(snap, glyphs)
     t.append("\n")
-    t.append_text(nav_text(snap))
+    t.append_text(nav_text(snap, glyphs))
     return t
 
 
-def _wheel(text: Text, side: str, ticks: int, amps: float | None) -> None:
+def _wheel(text: Text, side: str, ticks: int, amps: float | None, g: Glyphs) -> None:
     """'L  6655 0.29 A': one wheel's encoder and motor current (a dash before any current)."""
     text.append(f"{side} {ticks:5d} ")
     if amps is None:
-        text.append("—", DIM)
+        text.append(g.dash, DIM)
     else:
         text.append(f"{amps:4.2f} A")
 
 
-def telemetry_text(snap: SessionSnapshot) -> Text:
+def telemetry_text(snap: SessionSnapshot, glyphs: Glyphs | None = None) -> Text:
     """Battery, charger, bumpers, cliffs, wheel drops, gyro, then each wheel's encoder and
     motor current (4 lines: the side column must fit 80x24 with the key bar)."""
+    g = _chosen(glyphs)
     t = Text(no_wrap=True, overflow="crop")
     fb = snap.feedback
     if fb is None or fb.basic is None:
@@ -170,17 +186,17 @@ def telemetry_text(snap: SessionSnapshot) -> Text:
     inertial = fb.inertial
     t.append("gyro ", LABEL)
     if inertial is None:
-        t.append("—", DIM)
+        t.append(g.dash, DIM)
     else:
-        t.append(f"{math.degrees(inertial.heading_rad):+6.1f}° "
-                 f"{math.degrees(inertial.heading_rate_rad_s):+5.1f}°/s")
+        t.append(f"{math.degrees(inertial.heading_rad):+6.1f}{g.degree} "
+                 f"{math.degrees(inertial.heading_rate_rad_s):+5.1f}{g.degree}/s")
     t.append(" driven ", LABEL).append(f"{snap.distance_m:.1f} m")
     t.append("\n")
     current = fb.motor_current
     t.append("whl  ", LABEL)
-    _wheel(t, "L", basic.encoder_left, None if current is None else current.left_a)
+    _wheel(t, "L", basic.encoder_left, None if current is None else current.left_a, g)
     t.append("  ")
-    _wheel(t, "R", basic.encoder_right, None if current is None else current.right_a)
+    _wheel(t, "R", basic.encoder_right, None if current is None else current.right_a, g)
     return t
 
 
@@ -208,29 +224,32 @@ def link_text(snap: SessionSnapshot) -> Text:
     return t
 
 
-def link_subtitle(link: LinkView) -> str:
+def link_subtitle(link: LinkView, glyphs: Glyphs | None = None) -> str:
     """'arcs vendor (auto: robot data) · resubscribed 2×': the arc formula in use and why, and
     how often the lidar had to be subscribed again."""
+    g = _chosen(glyphs)
     arc = link.arc
     parts = [f"arcs {arc.formula or '?'} ({arc.tag})" if arc.tag else f"arcs {arc.formula or '?'}"]
     if link.resubscribes:
-        parts.append(f"resubscribed {link.resubscribes}×")
-    return " · ".join(parts)
+        parts.append(f"resubscribed {link.resubscribes}{g.times}")
+    return f" {g.sep} ".join(parts)
 
 
-def status_text(snap: SessionSnapshot, error: str | None = None) -> tuple[Text, bool]:
+def status_text(snap: SessionSnapshot, error: str | None = None,
+                glyphs: Glyphs | None = None) -> tuple[Text, bool]:
     """The one status line and whether it is an alarm (safety latch, link down, crash).
 
     Never 'ready' while nothing answers; during a navigation a message older than
     ``STATUS_HOLD_S`` gives way to the navigation's live state, so a tour is never shown as
     its first leg's start. Cut at the screen's width with an ellipsis; the reason comes first.
     """
+    g = _chosen(glyphs)
     if error:
         return _line(error), True
     if snap.fault:
-        return _line(f"INTERNAL ERROR: {snap.fault} — stops sent, motion off; please report it"), True
+        return _line(f"INTERNAL ERROR: {snap.fault} {g.dash} stops sent, motion off; please report it"), True
     if snap.safety_latched:
-        return _line(f"SAFETY STOP: {snap.safety_reason} — clear it, then press c"), True
+        return _line(f"SAFETY STOP: {snap.safety_reason} {g.dash} clear it, then press c"), True
     link = snap.link
     if snap.feedback is None:
         return _line(f"waiting for the robot at {link.base_address}: nothing heard yet "
@@ -241,18 +260,20 @@ def status_text(snap: SessionSnapshot, error: str | None = None) -> tuple[Text, 
     last = snap.log[-1] if snap.log else None
     nav = snap.nav
     if nav.running and (last is None or snap.uptime_s - last.time_s > STATUS_HOLD_S):
-        return _line(live_nav_line(snap)), False
+        return _line(live_nav_line(snap, g)), False
     if last is None:
         return _line(READY), False
     return _line(last.text), False
 
 
-def live_nav_line(snap: SessionSnapshot) -> str:
+def live_nav_line(snap: SessionSnapshot, glyphs: Glyphs | None = None) -> str:
     """'planner to (2.20, 1.60): following 3/7 leg 2/4 · 1.23 m to go · 14 s'."""
+    g = _chosen(glyphs)
     nav = snap.nav
     where = f" to ({nav.goal[0]:.2f}, {nav.goal[1]:.2f})" if nav.goal is not None else ""
-    left = f" · {nav.goal_distance_m:.2f} m to go" if nav.goal_distance_m is not None else ""
-    return f"{navigator_words(nav.navigator)}{where}: {nav_words(nav)}{left} · {elapsed_label(nav.elapsed_s)}"
+    left = f" {g.sep} {nav.goal_distance_m:.2f} m to go" if nav.goal_distance_m is not None else ""
+    return (f"{navigator_words(nav.navigator)}{where}: {nav_words(nav)}{left} {g.sep} "
+            f"{elapsed_label(nav.elapsed_s, g)}")
 
 
 def _line(text: str) -> Text:
@@ -262,11 +283,11 @@ def _line(text: str) -> Text:
 class SnapshotPanel(Static):
     """A Static that redraws only when the text made from a snapshot changed."""
 
-    TITLE = ""
+    TITLE = ""  # "{sep}" stands for the title separator of the glyphs in use
 
     def __init__(self, *, id: str | None = None, title: str | None = None) -> None:
         super().__init__("", id=id)
-        self.border_title = title if title is not None else self.TITLE
+        self.border_title = title if title is not None else self.TITLE.format(sep=current().sep)
         self._last: Text | None = None
 
     def make_text(self, snap: SessionSnapshot) -> Text:
@@ -287,7 +308,7 @@ class SnapshotPanel(Static):
 
 
 class PosePanel(SnapshotPanel):
-    TITLE = "Pose · Nav"
+    TITLE = "Pose {sep} Nav"  # until the first snapshot, which names the odometry
 
     def make_text(self, snap: SessionSnapshot) -> Text:
         return pose_nav_text(snap)

@@ -56,6 +56,21 @@ def parse_points(text: str) -> list[tuple[float, float]]:
     return points
 
 
+def parse_pose(text: str) -> tuple[float, float, float | None]:
+    """``"x y"`` or ``"x y heading"`` (metres, degrees CCW from +x; a comma may separate them)
+    into x, y and the heading in degrees (None: keep the robot's)."""
+    fields = [f for f in COORDINATE_SPLIT.split(text.strip()) if f]
+    if len(fields) not in (2, 3):
+        raise EntryError(f"type x y (m) and optionally the heading (deg), got {len(fields)} numbers: {text.strip()!r}")
+    try:
+        numbers = [float(f) for f in fields]
+    except ValueError:
+        raise EntryError(f"not a number in {text.strip()!r}") from None
+    if not all(math.isfinite(n) for n in numbers):
+        raise EntryError(f"the numbers must be finite, got {text.strip()!r}")
+    return numbers[0], numbers[1], numbers[2] if len(numbers) == 3 else None
+
+
 def check_reach(points: list[tuple[float, float]], here: tuple[float, float],
                 reach_m: float = PROMPT_REACH_M) -> None:
     """Refuse a goal no indoor robot is sent to: it is almost always centimetres typed for

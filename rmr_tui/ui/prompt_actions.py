@@ -11,6 +11,7 @@ fresh timestamped name and asks before it overwrites a file (Enter again confirm
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from datetime import datetime
 from pathlib import Path
@@ -25,13 +26,16 @@ from rmr_tui.brain.known_map import KnownMap
 from rmr_tui.ui.keybar import KeyBar
 from rmr_tui.ui.keys import PROMPT_SAFE_ACTIONS
 from rmr_tui.ui.paths import default_map_name, existing_targets
-from rmr_tui.ui.prompt import EntryError, Prompt, check_reach, parse_path, parse_points
+from rmr_tui.ui.prompt import EntryError, Prompt, check_reach, parse_path, parse_points, parse_pose
 from rmr_tui.ui.words import navigator_words
 
 __all__ = ["PromptActions"]
 
 GOAL_PROMPT = "goal x y (m):"
 GOAL_HINT = "Enter goes there with the {navigator} (b switches) · x y; x y; ...: a mapping tour · Esc closes"
+POSE_PROMPT = "robot at x y heading:"
+POSE_HINT = ("where the robot is on the map: x y (m) and a heading (deg, 0 = +x, CCW), or click the map "
+             "(the heading kept) · Enter sets it, the localiser starts there · Esc closes")
 SAVE_PROMPT = "save map as:"
 SAVE_HINT = "in {folder} · .yaml/.pgm: map_server · .txt: seed map · Tab completes · Esc closes"
 OPEN_PROMPT = "open map:"
@@ -92,6 +96,11 @@ class PromptActions(App[None]):
                 check_reach(points, (pose.x, pose.y))
                 self._submit_goal(points)
                 prompt.close()  # a refused goal is explained on the status line
+            elif message.kind == "pose":
+                x, y, heading = parse_pose(message.value)
+                pose = self.session.snapshot().pose
+                check_reach([(x, y)], (pose.x, pose.y))
+                self._set_pose(x, y, None if heading is None else math.radians(heading))
             elif message.kind == "open":
                 prompt.say("loading…")
                 self._map_reads += 1
@@ -139,6 +148,28 @@ class PromptActions(App[None]):
         else:
             self.prompt.say(result.message or "not opened", error=True)
         self.refresh_frame()
+
+    def _set_pose(self, x: float, y: float, theta: float | None) -> None:
+        """Set the pose; the prompt closes when it was set and says why not when refused."""
+        result = self.session.set_pose(x, y, theta)
+        if result.accepted:
+            self.prompt.close()
+        else:
+            self.prompt.say(result.message or "pose not set", error=True)
+
+    def pose_picked(self, x: float, y: float) -> bool:
+        """A click on the map while the pose prompt is open sets the pose there, heading kept
+        (True); otherwise the click is not for the pose (False)."""
+        if not (self.prompt_open and self.prompt.kind == "pose"):
+            return False
+        self._set_pose(x, y, None)
+        self.refresh_frame()
+        return True
+
+    def action_pose_prompt(self) -> None:
+        pose = self.session.snapshot().pose
+        value = f"{pose.x:.2f} {pose.y:.2f} {math.degrees(pose.theta):.0f}"
+        self._open_prompt("pose", POSE_PROMPT, value, POSE_HINT)
 
     def _submit_goal(self, points: list[tuple[float, float]]) -> bool:
         """One point: go with the chosen navigator; several: a mapping tour (planned)."""
