@@ -13,10 +13,8 @@ size needed (the keys still work: space still stops).
 
 from __future__ import annotations
 
-import signal
 import sys
 from collections.abc import Awaitable, Callable
-from types import FrameType
 from typing import Any
 
 from textual import events
@@ -26,11 +24,10 @@ from textual.css.query import NoMatches
 from textual.geometry import Size
 from textual.timer import Timer
 from textual.widgets import Static
-from textual.worker import Worker, WorkerState
 
 from rmr_tui.brain.interface import BrainFace
 from rmr_tui.brain.snapshot import SessionSnapshot
-from rmr_tui.exits import arm_watchdog, install_stop_signals
+from rmr_tui.exits import install_stop_signals
 from rmr_tui.ui.commands import ConsoleCommands
 from rmr_tui.ui.encoding import prepare_terminal
 from rmr_tui.ui.help import HelpScreen, help_text
@@ -41,13 +38,12 @@ from rmr_tui.ui.map_view import MapView
 from rmr_tui.ui.message_log import MessageLog
 from rmr_tui.ui.panels import LinkPanel, PosePanel, StatusLine, TelemetryPanel
 from rmr_tui.ui.prompt import Prompt
-from rmr_tui.ui.prompt_actions import PromptActions
-from rmr_tui.ui.scene import lidar_message, map_message, map_scene, terminal_gone
+from rmr_tui.ui.scene import lidar_message, map_message, map_scene
+from rmr_tui.ui.supervision import LINK_WORKER, SupervisedApp
 from rmr_tui.ui.words import ViewState, key_words
 
 DEFAULT_FRAME_RATE_HZ = 10.0
 TERMINAL_WATCH_S = 0.5  # how often the console checks that its terminal is still there
-LINK_WORKER = "link"  # the worker that pumps the link and ticks the session
 WIDE_COLUMNS = 140  # from this width the map and the lidar sweep are shown side by side
 MAP, LIDAR = "map", "lidar"
 MIN_SIZE = (80, 24)  # columns, rows: below this the console says so instead of drawing
@@ -57,7 +53,7 @@ INTENTS = frozenset({  # the session's intents a key may trigger with action_int
 })
 
 
-class RmrApp(PromptActions):
+class RmrApp(SupervisedApp):
     """Teleop and navigation console: map, lidar sweep, pose and navigation, telemetry, link
     health, status line, a prompt for goals and files, and the key bar."""
 
@@ -144,57 +140,6 @@ class RmrApp(PromptActions):
         self.workers.cancel_group(self, LINK_WORKER)
         if self._remove_signals is not None:
             self._remove_signals()
-
-    def _on_signal(self, signum: int) -> None:
-        """A stop signal (TERM, HUP when the SSH session drops, INT, QUIT): stop the robot
-        first, then exit 128 + N, the shell's convention (143 TERM, 129 HUP)."""
-        self._shutdown_session()
-        if self.exit_deadline_s is not None:
-            arm_watchdog(self.exit_deadline_s)
-        self.exit(return_code=128 + signum)
-
-    def _stop_before_suspending(self) -> None:
-        """Ctrl-Z (SIGTSTP) suspends the console, as Textual does, but the robot is stopped
-        first: a suspended console supervises nothing. ``fg`` brings it back, still stopped."""
-        suspend = signal.getsignal(signal.SIGTSTP)
-        if not callable(suspend):
-            return
-
-        def stop_then_suspend(signum: int, frame: FrameType | None) -> None:
-            self.session.stop()
-            suspend(signum, frame)
-
-        signal.signal(signal.SIGTSTP, stop_then_suspend)
-
-    def _watch_terminal(self) -> None:
-        """A terminal that went away without a SIGHUP (an SSH client killed, a pty closed by
-        a process that was not our session leader) only shows as a hang-up on its file:
-        stop the robot and exit as SIGHUP would."""
-        if terminal_gone():
-            self._shutdown_session()
-            if self.exit_deadline_s is not None:
-                arm_watchdog(self.exit_deadline_s)
-            self.exit(return_code=128 + signal.SIGHUP)
-
-    def on_worker_state_changed(self, event: Worker.StateChanged) -> None:
-        """A link runner that dies leaves the robot unsupervised (no link-loss checks, no
-        hails): stop it, and say so loudly."""
-        worker = event.worker
-        if worker.name != LINK_WORKER or event.state is not WorkerState.ERROR:
-            return
-        self._shutdown_session()
-        error = worker.error
-        try:
-            status = self.query_one(StatusLine)
-        except NoMatches:
-            return  # the screen is already gone: we are exiting anyway
-        status.error = f"LINK RUNNER STOPPED: {type(error).__name__}: {error} — stops were sent; restart"
-        self.refresh_frame()
-
-    def _shutdown_session(self) -> None:
-        if not self._shut_down:
-            self._shut_down = True
-            self.session.shutdown()
 
     # ---- frames ----
 
@@ -310,7 +255,3 @@ class RmrApp(PromptActions):
         """The palette takes the keys, the stop key among them: let a latched drive go first."""
         self.session.release_drive()
         super().action_command_palette()
-
-    async def action_quit(self) -> None:
-        self._shutdown_session()
-        self.exit()
