@@ -3,24 +3,21 @@
 A session is parts with one job each: the motion guard (``motion``: every command on the
 wire, the ramp, the safety latch, link loss, blocked wheels), the navigation runner
 (``nav_runner``: goals, navigations, outcomes), the map state (``map_state``: grid,
-localiser, trail) and the driver (``driver``: what happens when the robot speaks). Every
+localiser, trail; its intents in ``map_intents``) and the driver (``driver``: what happens
+when the robot speaks). Every
 intent returns a ``Result`` (``interface``); ``snapshot()`` is all there is to see.
 """
 
 from __future__ import annotations
 
-import math
-from pathlib import Path
-
 from rmr_algos.grid import OccupancyGrid
 from rmr_algos.localisation import MapLocaliser
-from rmr_algos.map_limits import MAX_COORDINATE_M
-from rmr_algos.odometry import Odometry, Pose
+from rmr_algos.odometry import Odometry
 from rmr_tui.brain.config import BrainConfig
 from rmr_tui.brain.driver import Driver, Parts
 from rmr_tui.brain.events import EventLog
 from rmr_tui.brain.interface import NavigatorKind, Point, Refusal, Result
-from rmr_tui.brain.known_map import KnownMap
+from rmr_tui.brain.map_intents import MapIntents, bad_points
 from rmr_tui.brain.map_state import MapState
 from rmr_tui.brain.motion import ZERO, MotionGuard
 from rmr_tui.brain.nav_runner import NavigationRunner
@@ -35,7 +32,7 @@ __all__ = ["Session"]
 NO_GOAL = "no goal: press g to type one, or click the map"
 
 
-class Session:
+class Session(MapIntents):
     """Teleop, navigation and maps around one RobotLink, behind the motion guard."""
 
     def __init__(
@@ -140,7 +137,7 @@ class Session:
 
     def set_goal(self, x: float, y: float) -> Result:
         """Remember a goal (metres, map frame) without moving."""
-        refused = _bad_points([(x, y)], "goal")
+        refused = bad_points([(x, y)], "goal")
         if refused is not None:
             return self._say(refused)
         self.parts.nav.goal = (float(x), float(y))
@@ -149,7 +146,7 @@ class Session:
 
     def go_to(self, x: float, y: float) -> Result:
         """Set the goal and plan and go at once."""
-        refused = _bad_points([(x, y)], "goal")
+        refused = bad_points([(x, y)], "goal")
         if refused is not None:
             return self._say(refused)
         self.parts.nav.goal = (float(x), float(y))
@@ -157,35 +154,11 @@ class Session:
 
     def navigate_to(self, x: float, y: float) -> Result:
         """Set the goal and go there at once with the chosen navigator (planner or bug)."""
-        refused = _bad_points([(x, y)], "goal")
+        refused = bad_points([(x, y)], "goal")
         if refused is not None:
             return self._say(refused)
         self.parts.nav.goal = (float(x), float(y))
         return self.navigate()
-
-    def set_pose(self, x: float, y: float, theta: float | None = None) -> Result:
-        """Say where the robot is on the map (x, y metres, ``theta`` radians; None keeps the
-        heading), as RViz's 2D Pose Estimate: the localiser starts from there. A navigation
-        running is cancelled and the robot stopped first: its path and progress were worked
-        out from the pose now said to be wrong. Refused with no map to set it on."""
-        refused = _bad_points([(x, y)], "pose")
-        if refused is None and theta is not None and not math.isfinite(theta):
-            refused = Result.refused(Refusal.BAD_INPUT, "the heading must be a finite number")
-        if refused is not None:
-            return self._say(refused)
-        p = self.parts
-        heading = p.pose.theta if theta is None else float(theta)
-        pose = Pose(float(x), float(y), heading).wrapped()
-        if not p.maps.given:
-            return self._say(p.maps.set_pose(p.odometry.pose, pose))
-        if p.nav.navigation is not None:
-            p.nav.end("navigation cancelled: the pose was set")
-            p.guard.ramp.reset()
-        if not p.guard.shut_down and (p.guard.moving or p.teleop.current != ZERO):
-            p.halt()
-        p.maps.set_pose(p.odometry.pose, pose)
-        return self._say(Result.ok(f"pose set: ({pose.x:.2f}, {pose.y:.2f}) heading "
-                                   f"{math.degrees(pose.theta):.0f} deg; the localiser starts from there"))
 
     def navigate(self) -> Result:
         """Go to the goal with the chosen navigator (the planner, or the bug with no map)."""
@@ -197,7 +170,7 @@ class Session:
 
     def start_tour(self, points: list[Point]) -> Result:
         """Drive through ``points`` in turn with mapping on (the seed's mapping run)."""
-        refused = _bad_points(points, "tour point")
+        refused = bad_points(points, "tour point")
         if refused is not None:
             return self._say(refused)
         started = self._navigate(list(points), "planner")
@@ -212,37 +185,7 @@ class Session:
     def cycle_planner(self) -> Result:
         return self.parts.nav.cycle_planner()
 
-    def toggle_mapping(self) -> Result:
-        mapper = self.parts.maps.mapper
-        mapper.enabled = not mapper.enabled
-        return self._say(Result.ok(f"mapping {'on' if mapper.enabled else 'off'}"))
-
-    def save_map(self, path: str | Path) -> Result:
-        """Save the map (format from the extension); ``paths`` are the files written."""
-        return self._say(self.parts.maps.save(path))
-
-    def read_map(self, path: str | Path) -> KnownMap | str:
-        """Read a map file, or say why not; safe off the event loop (it changes nothing)."""
-        return self.parts.maps.read(path)
-
-    def adopt_map(self, known: KnownMap | str, path: str | Path) -> Result:
-        """Take a map ``read_map`` returned (on the event loop); a failure leaves the map as it
-        was. Refused while navigating: the path and the pose belong to the map in use."""
-        if self.parts.nav.navigation is not None:
-            return self._say(Result.refused(Refusal.NAVIGATING,
-                                            f"map not opened: cancel the navigation first ({path})"))
-        return self._say(self.parts.maps.adopt(known, path))
-
-    def load_map(self, path: str | Path) -> Result:
-        """Both steps at once (for callers with no event loop to spare)."""
-        return self.adopt_map(self.read_map(path), path)
-
     # ---- internals ----
-
-    def _say(self, result: Result) -> Result:
-        if result.message:
-            self.parts.events.say(result.message)
-        return result
 
     def _refusal(self, what_became: str) -> Result | None:
         """Why motion may not start now (None: it may); the event says so too."""
@@ -298,18 +241,3 @@ class Session:
             nav=p.nav.status(now, pose), mapping=p.maps.mapping_state(),
             grid=p.maps.grid, hits=p.maps.hits(), trail=p.maps.trail(),
         )
-
-
-def _bad_points(points: list[Point], what: str) -> Result | None:
-    """Why these points cannot be goals (None: they can): not finite, or farther out than
-    any map reaches (centimetres typed for metres, say)."""
-    if not points:
-        return Result.refused(Refusal.BAD_INPUT, "no points given")
-    for x, y in points:
-        if not (math.isfinite(x) and math.isfinite(y)):
-            return Result.refused(Refusal.BAD_INPUT, f"{what} must be two finite numbers")
-        if abs(x) > MAX_COORDINATE_M or abs(y) > MAX_COORDINATE_M:
-            return Result.refused(Refusal.BAD_INPUT, f"{what} ({x:g}, {y:g}) is beyond any map: "
-                                                     f"coordinates are metres (within {MAX_COORDINATE_M:g} m): "
-                                                     "did you type centimetres?")
-    return None
