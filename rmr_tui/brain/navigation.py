@@ -17,18 +17,15 @@ import math
 from collections import defaultdict
 from typing import Literal
 
-import numpy as np
-
 from rmr_algos.bug import BugConfig
 from rmr_algos.collision import StripWatch
-from rmr_algos.costmap import RobotInField
-from rmr_algos.follower import WaypointFollower
 from rmr_algos.grid import OccupancyGrid
 from rmr_algos.odometry import Pose
-from rmr_algos.planning import MAP_MAY_BE_WRONG, PlanConfig, PlanResult, plan_ahead_clear
+from rmr_algos.planning import MAP_MAY_BE_WRONG, PlanConfig, PlanResult
 from rmr_algos.regulator_config import RegulatorConfig
 from rmr_tui.brain.bug_navigation import BugNavigation, Navigator
 from rmr_tui.brain.interface import NavigatorKind, NavPhase, NavProgress, Point
+from rmr_tui.brain.leg_drive import LegDrive
 from rmr_tui.brain.plan_service import InlinePlanner, PlanService
 from rmr_tui.brain.recovery import BackOff, ProgressWatch, RecoveryConfig
 from rmr_tui.link.lidar import Scan
@@ -82,7 +79,7 @@ class Navigation:
         self._requests = 0
         self.replans = 0
         self.failure = ""
-        self._follower: WaypointFollower | None = None
+        self._leg: LegDrive | None = None
         self._fallback: BugNavigation | None = None
         self._back_off = BackOff(recovery)
         self._progress = ProgressWatch(recovery)
@@ -154,11 +151,9 @@ class Navigation:
         self._progress.reset()
         if result.reached:
             self.ever_planned = True
-            field = result.field
-            room = None if field is None else RobotInField(field, self.plan_config.robot_radius)
-            self._follower = WaypointFollower(result.waypoints, self.regulator, room)
+            self._leg = LegDrive(result, self.plan_config, self.regulator, self.recovery, self._strip)
             return
-        self._follower = None
+        self._leg = None
         if self.recovery.fallback_to_bug and result.failure in MAP_MAY_BE_WRONG:
             self._fallback = BugNavigation(self.goal, self.bug_config)
         else:
@@ -170,16 +165,13 @@ class Navigation:
         if self._fallback is not None:
             self._fallback.on_scan(grid, pose, scan)
             return
-        follower = self._follower
-        if follower is None or not self.replan_enabled or self._back_off.active or self.planning:
+        leg = self._leg
+        if leg is None or not self.replan_enabled or self._back_off.active or self.planning:
             return
         self._scans += 1
         if self._scans % self.recovery.check_every_scans:
             return
-        ahead = np.vstack([[pose.x, pose.y], follower.remaining()])
-        approach = self.last_plan is not None and self.last_plan.approach
-        if not plan_ahead_clear(grid, ahead, self.plan_config, approach, self.recovery.blind_m,
-                                self.recovery.lookahead_m):
+        if not leg.ahead_clear(grid, pose):
             self.replans += 1
             self.plan_leg(grid, pose)
 
@@ -194,39 +186,31 @@ class Navigation:
             return self._fallback_step(grid, pose, t, dt)
         if self._back_off.active:
             return self._back_off_step(grid, pose, t)
-        if self._follower is None:
+        if self._leg is None:
             if not self.planning:
                 self.plan_leg(grid, pose)
-            if self._follower is None:
+            if self._leg is None:
                 return 0.0, 0.0
         if self._back_off.pending:
             return self._start_back_off(t, self._back_off.pending)
         if self._progress.stuck(self._remaining_m(pose), t):
             return self._start_back_off(t)
-        regulator = self._follower.regulator
-        blocked = self._strip.blocked(pose, regulator.v, regulator.omega, self._follower.remaining_length(pose))
+        blocked = self._leg.blocked(pose)
         if blocked and not self._was_blocked and self.replan_enabled and not self.planning:
             self.replans += 1  # what blocks may be in the map by now; if not, the robot waits
             self.plan_leg(grid, pose)
         self._was_blocked = blocked
-        if self._follower is None:
+        if self._leg is None:
             return 0.0, 0.0
-        command = self._follower.step(pose, dt, self._clearance(pose), blocked)
+        command = self._leg.step(pose, dt, blocked)
         if not command.done:
             return command.v, command.omega
         self._leg_done(t)
         return 0.0, 0.0
 
-    def _clearance(self, pose: Pose) -> float | None:
-        """Metres from the robot to the nearest obstacle of the map its path was planned on:
-        a lookup in that plan's distance field (the grid may have changed since; the
-        replanning check watches for what the map gained)."""
-        field = self.last_plan.field if self.last_plan is not None else None
-        return field.clearance_at(pose.x, pose.y) if field is not None else None
-
     def _leg_done(self, t: float) -> None:
         self.leg_index += 1
-        self._follower = None
+        self._leg = None
         self._end_fallback()
         self._progress.reset()
         if self.leg_index >= len(self.goals):
@@ -259,10 +243,9 @@ class Navigation:
         self._progress.reset()
 
     def _remaining_m(self, pose: Pose) -> float:
-        follower = self._follower
-        if follower is None or follower.done:
+        if self._leg is None:
             return math.hypot(self.goal[0] - pose.x, self.goal[1] - pose.y)
-        return follower.remaining_length(pose)
+        return self._leg.remaining_m(pose, self.goal)
 
     def _start_back_off(self, t: float, why: str = "") -> tuple[float, float]:
         if not self._back_off.start(t):
@@ -274,7 +257,7 @@ class Navigation:
         if not self._back_off.over(t):
             return self._back_off.command()
         self.replans += 1
-        self._follower = None  # the old path got us stuck: wait for the new one
+        self._leg = None  # the old path got us stuck: wait for the new one
         self.plan_leg(grid, pose)
         return 0.0, 0.0
 
@@ -289,7 +272,7 @@ class Navigation:
     def _fail(self, reason: str) -> None:
         self._outcome = "failed"
         self.failure = reason
-        self._follower = None
+        self._leg = None
         self._end_fallback()
 
     def _end_fallback(self) -> None:
@@ -309,8 +292,8 @@ class Navigation:
         if self._back_off.active:
             return NavProgress(NavPhase.BACKING_OFF, leg=leg, legs=legs, back_off=self.recoveries,
                                back_offs=self.recovery.max_recoveries)
-        follower = self._follower
-        if follower is None:
+        if self._leg is None:
             return NavProgress(NavPhase.PLANNING, leg=leg, legs=legs)
+        follower = self._leg.follower
         return NavProgress(NavPhase.FOLLOWING, waypoint=follower.index + 1, waypoints=len(follower.waypoints),
                            leg=leg, legs=legs)
