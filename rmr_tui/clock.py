@@ -8,6 +8,7 @@ repeatably and much faster than real time.
 from __future__ import annotations
 
 import time
+from datetime import datetime
 from typing import Protocol
 
 
@@ -44,3 +45,9 @@ class VirtualClock:
         if t < self._now:
             raise ValueError("a clock cannot go backwards")
         self._now = t
+
+
+def local_time() -> datetime:
+    """The calendar time here, for names a person reads (a map saved at 14:03), never for
+    timing: that is what the clocks above are for."""
+    return datetime.now()

@@ -21,6 +21,7 @@ from rmr_algos.grid import OccupancyGrid
 from rmr_algos.localisation import MapLocaliser
 from rmr_algos.odometry import Pose
 from rmr_algos.planning import warm_up
+from rmr_tui.brain.arrival import arrival_text
 from rmr_tui.brain.config import BrainConfig
 from rmr_tui.brain.interface import Result
 from rmr_tui.brain.known_map import load_known_map
@@ -28,7 +29,7 @@ from rmr_tui.brain.navigation import Point
 from rmr_tui.brain.snapshot import SessionSnapshot
 from rmr_tui.clock import MonotonicClock, VirtualClock
 from rmr_tui.exits import EXIT_DEADLINE_S, RUN_STOP_SIGNALS, Interrupted, arm_watchdog, install_stop_signals
-from rmr_tui.headless.arrival import PathEnd, moved_reason
+from rmr_tui.headless.arrival import PathEnd
 from rmr_tui.headless.errors import BrainFault, NoAnswer
 from rmr_tui.headless.stopping import STOP_CONFIRM_S, UNCONFIRMED_STOP, wait_for_stop
 from rmr_tui.link.udp import UdpTransport
@@ -295,7 +296,7 @@ def _finish(system: System, plan: RunPlan, started: float, distance0: float,
     )
     moved_to = seen.moved_goal(goal) if seen is not None and reached else None
     if moved_to is not None:
-        report.reason = moved_reason(goal, moved_to)
+        report.reason = arrival_text(goal, moved_to)
         report.goal_moved_to = [round(moved_to[0], 4), round(moved_to[1], 4)]
     if system.sim is not None:
         true = system.sim.true_pose

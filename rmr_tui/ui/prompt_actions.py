@@ -23,6 +23,7 @@ from textual.css.query import NoMatches
 from rmr_algos.mapio.formats import files_written
 from rmr_tui.brain.interface import BrainFace
 from rmr_tui.brain.known_map import KnownMap
+from rmr_tui.clock import local_time
 from rmr_tui.ui.keybar import KeyBar
 from rmr_tui.ui.keys import PROMPT_SAFE_ACTIONS
 from rmr_tui.ui.paths import default_map_name, existing_targets
@@ -49,7 +50,7 @@ class PromptActions(App[None]):
     session: BrainFace
     map_path: str  # the last map saved or opened, offered by the prompts ("" before any)
     _map_reads: int  # open requests made; only the latest one's map is taken
-    wall_clock: Callable[[], datetime] = datetime.now  # names a new map file (tests fix it)
+    wall_clock: Callable[[], datetime] = staticmethod(local_time)  # names a new map file (tests fix it)
     _overwrite_ok = ""  # the save text the operator confirmed overwriting (Enter twice)
     _saved_path = ""  # the last save's text: saved again, it is offered again (never a world opened)
 
