@@ -24,52 +24,30 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
-from enum import StrEnum
 
 import numpy as np
 
+from rmr_algos.bug_boundary import BoundaryFollowing
 from rmr_algos.bug_config import BugConfig
 from rmr_algos.bug_drive import BugDrive
 from rmr_algos.bug_episode import Episode, run_limit
-from rmr_algos.bug_follow import Command, wall_command
-from rmr_algos.bug_graph import LEFT, RIGHT, Node, best_node, blocking_hit, choose_side
-from rmr_algos.bug_scan import SeenBoundary, in_free_space, to_robot
-from rmr_algos.bug_view import ScanView, boundary_distance, read_scan
+from rmr_algos.bug_follow import Command
+from rmr_algos.bug_graph import LEFT, RIGHT, Node, best_node
+from rmr_algos.bug_scan import SeenBoundary, to_robot
+from rmr_algos.bug_state import BugState, Transition, xy_of, xy_text
+from rmr_algos.bug_view import ScanView, read_scan
 from rmr_algos.transform import Pose
 
 __all__ = ["BugState", "BugConfig", "Transition", "TangentBug", "LEFT", "RIGHT"]
 
 MAX_TRANSITIONS_PER_STEP = 4  # a step may chain a few transitions, never loop in them
-STANDOFF_REACH_M = 1.5  # a blocking hit farther than this is not driven to: its boundary's nearest is
 STEADY_TURN_RAD_S = 0.6  # a scan taken turning faster is smeared (0.7 deg per 20 ms of delay)
 EMPTY_POINTS = np.zeros((0, 2))
 EMPTY_POINTS.setflags(write=False)
 DEFAULT_CONFIG = BugConfig()
 
 
-class BugState(StrEnum):
-    """The navigator's states; the value is what the TUI and the report show."""
-
-    GO_TO_GOAL = "go_to_goal"  # motion to goal: the goal node, straight at it
-    GO_TO_ENDPOINT = "go_to_endpoint"  # motion to goal through the best endpoint O_i
-    FOLLOW_WALL = "follow_wall"  # boundary following
-    LEAVE_WALL = "leave_wall"  # the transition: to the d_reach point, then motion to goal
-    REACHED = "reached"  # stopped at the goal
-    FAILED = "failed"  # gave up; ``reason`` says why
-
-
-@dataclass(frozen=True)
-class Transition:
-    """One change of state, when and why."""
-
-    time_s: float
-    from_state: BugState
-    to_state: BugState
-    reason: str
-
-
-class TangentBug:
+class TangentBug(BoundaryFollowing):
     """The navigator; feed it scans (``update_scan``) and call ``step`` every control period."""
 
     def __init__(self, goal: tuple[float, float], config: BugConfig = DEFAULT_CONFIG) -> None:
@@ -194,7 +172,7 @@ class TangentBug:
             # The regulator takes over from the velocity being driven, not from a stop.
             self.drive.hand_over()
         if to is BugState.LEAVE_WALL and self._trusted is not None:
-            self._leave_point = _xy_of(self._trusted.reach_point)
+            self._leave_point = xy_of(self._trusted.reach_point)
         if to in (BugState.REACHED, BugState.FAILED):
             self.reason = reason
             self.target = None
@@ -220,12 +198,12 @@ class TangentBug:
                                      f"{self._h_min:.2f} to {node.h:.2f} m: a local minimum")
         self._h_min = min(self._h_min, node.h)
         if not node.is_goal and math.dist(here, node.point) < c.endpoint_reached:
-            return self._to_boundary(pose, distance, f"at the endpoint {_xy(node.point)} and "
+            return self._to_boundary(pose, distance, f"at the endpoint {xy_text(node.point)} and "
                                      "the way is still blocked")
         wanted = BugState.GO_TO_GOAL if node.is_goal else BugState.GO_TO_ENDPOINT
         if self.state is not wanted:
             self._go(wanted, f"the way to the goal is free, {distance:.2f} m" if node.is_goal else
-                     f"the way to the goal is blocked: heading for the endpoint {_xy(node.point)}, "
+                     f"the way to the goal is blocked: heading for the endpoint {xy_text(node.point)}, "
                      f"{node.h:.2f} m to the goal through it")
         self.target = node.point
         self._endpoint = None if node.is_goal else node
@@ -254,112 +232,6 @@ class TangentBug:
         node = best_node(self.view, (pose.x, pose.y), self.goal, self.config, self.config.clearance, None)
         self._go(BugState.GO_TO_GOAL if node is not None and node.is_goal else BugState.GO_TO_ENDPOINT, why)
 
-    # ---- boundary following ----
-
-    def _to_boundary(self, pose: Pose, distance: float, why: str) -> Command | None:
-        """Follow the boundary that blocks the way to the goal, in the direction of the endpoint
-        headed for (else the tangent heuristic's); or, if free space nearer the goal than that
-        boundary is in sight, make for it. From the latest steady scan."""
-        c, view = self.config, self._trusted or self.view
-        assert view is not None
-        here = (pose.x, pose.y)
-        k = blocking_hit(view, here, self.goal, c)
-        if k < 0:
-            self._go(BugState.FAILED, f"{why}, and nothing in sight to follow")
-            return None
-        blocker = _xy_of(view.hits[k])
-        label = int(view.labels[k])
-        d_followed = boundary_distance(view, label, here, max(c.followed_range, math.dist(here, blocker)),
-                                       self.goal)
-        wall = np.array(blocker)  # meet the boundary where it blocks, if near, else nearest
-        if math.dist(here, blocker) > STANDOFF_REACH_M:
-            own = view.hits[view.labels == label]
-            wall = own[int(np.argmin(np.hypot(own[:, 0] - here[0], own[:, 1] - here[1])))]
-        away = np.array(here) - wall
-        standoff = wall + c.wall_distance * away / max(float(np.hypot(*away)), 1e-9)
-        side = self._endpoint.side if self._endpoint is not None else choose_side(view, here, self.goal, k)
-        self._episode = Episode(side, d_followed, _xy_of(standoff))
-        self._endpoint = None
-        self.target = None
-        if view.d_reach < d_followed - c.leave_margin <= distance:
-            self._go(BugState.LEAVE_WALL, f"{why}; but free space {view.d_reach:.2f} m from the "
-                     f"goal is in sight, nearer than the boundary ({d_followed:.2f} m): heading there")
-            return None
-        self._go(BugState.FOLLOW_WALL, f"{why}: following the boundary with it on the "
-                 f"{'left' if side == LEFT else 'right'}, d_followed {d_followed:.2f} m")
-        return None
-
-    def _follow(self, pose: Pose, distance: float, dt: float) -> Command | None:
-        c, view, ep = self.config, self.view, self._episode
-        assert view is not None and ep is not None
-        here = (pose.x, pose.y)
-        wall = ep.track(view, self._local, here, pose.theta, self._fresh, c)
-        near = float(np.hypot(self._local[:, 0], self._local[:, 1]).min(initial=math.inf))
-        at_wall = near <= ep.wall(c)[0] + c.engage_tolerance or math.dist(here, ep.standoff) < c.endpoint_reached
-        if self._fresh and self._steady and wall is not None:
-            ep.d_followed = min(ep.d_followed, boundary_distance(
-                view, int(view.labels[wall.hit]), here, c.followed_range, self.goal))
-            if view.d_reach < ep.d_followed - c.leave_margin or view.d_reach == 0.0:
-                self._go(BugState.LEAVE_WALL, f"free space {view.d_reach:.2f} m from the goal in "
-                         f"sight, nearer than d_followed {ep.d_followed:.2f} m: leaving the boundary")
-                return None
-            ep.look_for_mouths(view, c)
-        if ep.engaged:
-            ep.time += dt
-            if ep.closed_loop(here, pose.theta, c):
-                lap = f"went round the boundary ({ep.length:.1f} m) back to where the following began"
-                if not (ep.tight or ep.mouth):
-                    self._go(BugState.FAILED, f"{lap}, d_followed {ep.d_followed:.2f} m never beaten, and "
-                             f"no opening narrower than {2 * c.wall_distance:.2f} m on the way: "
-                             "the goal cannot be reached")
-                    return None
-                if not ep.tight:
-                    self._go(BugState.FOLLOW_WALL, f"{lap}, d_followed {ep.d_followed:.2f} m never "
-                             f"beaten: once more at {c.tight_wall_distance:.2f} m from the wall, for "
-                             f"passages narrower than {2 * c.wall_distance:.2f} m")
-                    ep.again_tight(here, pose.theta)
-                    return None
-                self._go(BugState.FAILED, f"{lap}, twice (the second time at {c.tight_wall_distance:.2f} m), "
-                         f"d_followed {ep.d_followed:.2f} m never beaten: the goal cannot be reached")
-                return None
-            if ep.over_limit(self.seen.length, c):
-                self._go(BugState.FAILED, f"followed the boundary for {ep.length:.1f} m "
-                         f"({ep.time:.0f} s), more than {c.follow_limit_factor:g} x the boundary "
-                         f"seen ({self.seen.length:.1f} m), without closing the loop")
-                return None
-        if not (ep.engaged or at_wall):
-            self.target = ep.standoff
-            return self.drive.towards(pose, ep.standoff, dt, self._local)
-        self.target = None
-        v, omega = wall_command(self._local, ep.side, c, wall, *ep.wall(c))
-        v = self.drive.limited(v, omega, dt, self._local)
-        if self.drive.blocked_s > 0.0:  # held up: turn in place from what is in the way
-            omega = self.drive.escape * c.max_turn / 2.0
-        return self.drive.ramped(v, omega)
-
-    # ---- leaving the boundary ----
-
-    def _leave(self, pose: Pose, distance: float, dt: float) -> Command | None:
-        c, view, ep = self.config, self.view, self._episode
-        assert view is not None and ep is not None
-        if distance < ep.d_followed - c.leave_margin:
-            self._to_motion(f"{distance:.2f} m from the goal, nearer than d_followed "
-                            f"{ep.d_followed:.2f} m: motion to goal", pose, distance)
-            return None
-        if self._fresh and self._steady:  # keep the point made for while it is still seen free
-            kept = math.dist(self._leave_point, self.goal)
-            if view.d_reach < kept or not in_free_space(self._leave_point, view.origin, view.directions,
-                                                        view.free, c.leave_margin):
-                if view.d_reach >= ep.d_followed - c.leave_margin:
-                    return self._to_boundary(pose, distance, "lost the free space nearer the goal "
-                                             f"than d_followed ({view.d_reach:.2f} m now)")
-                self._leave_point = _xy_of(view.reach_point)
-        if self.drive.blocked_s > c.stall_time:  # a local minimum short of it: a boundary afresh
-            return self._to_boundary(pose, distance, f"held up {self.drive.blocked_s:.1f} s on the way to "
-                                     "the free space nearer the goal")
-        self.target = self._leave_point
-        return self.drive.towards(pose, self._leave_point, dt, self._local)
-
     # ---- limits ----
 
     def _check_run_limit(self) -> None:
@@ -381,11 +253,3 @@ class TangentBug:
             if ep is not None and ep.engaged and self.state is BugState.FOLLOW_WALL:
                 ep.length += moved
         self._last_xy = here
-
-
-def _xy_of(point: np.ndarray) -> tuple[float, float]:
-    return float(point[0]), float(point[1])
-
-
-def _xy(point: tuple[float, float]) -> str:
-    return f"({point[0]:.2f}, {point[1]:.2f})"

@@ -14,7 +14,6 @@ on the way is used for the next leg (the seed's mapping run through a list of po
 from __future__ import annotations
 
 import math
-from collections import defaultdict
 from typing import Literal
 
 from rmr_algos.bug import BugConfig
@@ -26,26 +25,14 @@ from rmr_algos.regulator_config import RegulatorConfig
 from rmr_tui.brain.bug_navigation import BugNavigation, Navigator
 from rmr_tui.brain.interface import NavigatorKind, NavPhase, NavProgress, Point
 from rmr_tui.brain.leg_drive import LegDrive
-from rmr_tui.brain.plan_service import InlinePlanner, PlanService
+from rmr_tui.brain.phase_clock import PhaseClock
+from rmr_tui.brain.plan_service import InlinePlanner, PlanRequests, PlanService
 from rmr_tui.brain.recovery import BackOff, ProgressWatch, RecoveryConfig
 from rmr_tui.link.lidar import Scan
 
 __all__ = ["BugNavigation", "Navigation", "Navigator", "NavigatorKind", "NAVIGATORS", "Point", "RecoveryConfig"]
 
 NAVIGATORS: tuple[NavigatorKind, ...] = ("planner", "bug")
-
-
-class _StateClock:
-    """Time spent in each named state, accumulated from control steps."""
-
-    def __init__(self) -> None:
-        self.seconds: dict[str, float] = defaultdict(float)
-
-    def add(self, state: str, dt: float) -> None:
-        self.seconds[state] += dt
-
-    def as_dict(self) -> dict[str, float]:
-        return {name: round(value, 3) for name, value in self.seconds.items()}
 
 
 class Navigation:
@@ -72,11 +59,9 @@ class Navigation:
         self.recovery = recovery
         self.replan_enabled = replan
         self.leg_index = 0
-        self.planner: PlanService = planner if planner is not None else InlinePlanner()
+        self._plans = PlanRequests(planner if planner is not None else InlinePlanner())
         self.last_plan: PlanResult | None = None
         self.ever_planned = False  # a path was found at least once (else a failure is "no path")
-        self._planning = 0  # the request whose result is awaited (0: none)
-        self._requests = 0
         self.replans = 0
         self.failure = ""
         self._leg: LegDrive | None = None
@@ -85,8 +70,7 @@ class Navigation:
         self._progress = ProgressWatch(recovery)
         self._strip = StripWatch(self.bug_config.lidar, plan_config.robot_radius)  # hits ahead, map or not
         self._was_blocked = False
-        self._clock = _StateClock()
-        self._bug_seconds: dict[str, float] = {}  # the bug states of fallbacks that ended
+        self._clock = PhaseClock()
         self._scans = 0
         self._outcome: Literal["", "reached", "failed"] = ""
 
@@ -118,35 +102,24 @@ class Navigation:
     def time_in_states(self) -> dict[str, float]:
         """Seconds per phase ("follow path", "back off", "bug") and, once the bug has driven,
         per bug state too."""
-        seconds = self._clock.as_dict()
-        bug = dict(self._bug_seconds)
-        if self._fallback is not None:
-            for name, value in self._fallback.time_in_states().items():
-                bug[name] = bug.get(name, 0.0) + value
-        seconds.update({name: round(value, 3) for name, value in bug.items()})
-        return seconds
+        return self._clock.as_dict(self._fallback)
 
     # ---- planning ----
 
     @property
     def planning(self) -> bool:
         """A plan has been asked for and its result has not arrived yet."""
-        return self._planning != 0
+        return self._plans.awaited
 
     def plan_leg(self, grid: OccupancyGrid, pose: Pose) -> None:
         """Ask for a plan of the current leg from ``pose`` (see ``_planned``)."""
-        self._requests += 1
-        request = self._requests
-        self._planning = request
-        self.planner.request(grid, (pose.x, pose.y), self.goal, self.plan_config,
-                             lambda result: self._planned(result, request))
+        self._plans.ask(grid, (pose.x, pose.y), self.goal, self.plan_config, self._planned)
 
-    def _planned(self, result: PlanResult, request: int) -> None:
-        """A plan arrived: follow it; without a path fall back to the bug or fail. A result
-        that a newer request overtook, or that comes after the end, is dropped."""
-        if request != self._planning or self.finished:
+    def _planned(self, result: PlanResult) -> None:
+        """The newest plan arrived: follow it; without a path fall back to the bug or fail.
+        One that comes after the end is dropped."""
+        if self.finished:
             return
-        self._planning = 0
         self.last_plan = result
         self._progress.reset()
         if result.reached:
@@ -277,8 +250,7 @@ class Navigation:
 
     def _end_fallback(self) -> None:
         if self._fallback is not None:
-            for name, value in self._fallback.time_in_states().items():
-                self._bug_seconds[name] = self._bug_seconds.get(name, 0.0) + value
+            self._clock.fallback_ended(self._fallback)
         self._fallback = None
 
     def progress(self) -> NavProgress:

@@ -17,7 +17,7 @@ from typing import Protocol
 from rmr_algos.grid import OccupancyGrid
 from rmr_algos.planning import PlanConfig, PlanResult, plan
 
-__all__ = ["PlanService", "InlinePlanner", "ThreadPlanner"]
+__all__ = ["PlanService", "InlinePlanner", "ThreadPlanner", "PlanRequests"]
 
 Point = tuple[float, float]
 PlanDone = Callable[[PlanResult], None]
@@ -74,3 +74,30 @@ def _result(future: asyncio.Future[PlanResult], grid: OccupancyGrid, config: Pla
     if error is not None:
         return PlanResult.failed_on(grid, config, "error", f"the planner failed: {error!r}")
     return future.result()
+
+
+class PlanRequests:
+    """Plans asked of a service, of which only the newest counts: a result that a newer request
+    overtook (a replan asked while the worker was busy) is dropped on arrival."""
+
+    def __init__(self, service: PlanService) -> None:
+        self.service = service
+        self._awaited = 0  # the request whose result is awaited (0: none)
+        self._count = 0
+
+    @property
+    def awaited(self) -> bool:
+        """A plan has been asked for and its result has not arrived yet."""
+        return self._awaited != 0
+
+    def ask(self, grid: OccupancyGrid, start: Point, goal: Point, config: PlanConfig,
+            on_result: Callable[[PlanResult], None]) -> None:
+        self._count += 1
+        request = self._count
+        self._awaited = request
+        self.service.request(grid, start, goal, config, lambda result: self._arrived(result, request, on_result))
+
+    def _arrived(self, result: PlanResult, request: int, on_result: Callable[[PlanResult], None]) -> None:
+        if request == self._awaited:
+            self._awaited = 0
+            on_result(result)
