@@ -24,15 +24,17 @@ def open_terminal(columns: int = COLUMNS, lines: int = LINES) -> tuple[int, int]
 class Terminal:
     """`rmr-tui ARGS` on a pty; everything the program writes is passed to ``on_output``."""
 
-    def __init__(self, args: list[str], on_output: Callable[[bytes], None] | None = None) -> None:
+    def __init__(self, args: list[str], on_output: Callable[[bytes], None] | None = None,
+                 columns: int = COLUMNS, lines: int = LINES) -> None:
         self.args = args
         self.on_output = on_output
+        self.columns, self.lines = columns, lines
         self.process: asyncio.subprocess.Process | None = None
         self._master = -1
 
     async def __aenter__(self) -> Terminal:
-        master, slave = open_terminal()
-        env = dict(os.environ, TERM="xterm-256color", COLUMNS=str(COLUMNS), LINES=str(LINES))
+        master, slave = open_terminal(self.columns, self.lines)
+        env = dict(os.environ, TERM="xterm-256color", COLUMNS=str(self.columns), LINES=str(self.lines))
         self.process = await asyncio.create_subprocess_exec(
             sys.executable, "-m", "rmr_tui", *self.args,
             stdin=slave, stdout=slave, stderr=slave, env=env, start_new_session=True,

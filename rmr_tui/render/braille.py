@@ -9,6 +9,7 @@ lidar scan of hundreds of points costs a few numpy calls, not a Python loop.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+from typing import Generic, TypeVar
 
 import numpy as np
 from rich.segment import Segment
@@ -66,11 +67,7 @@ class BrailleCanvas:
 
     def circle(self, cx: float, cy: float, radius: float) -> None:
         """Outline of a circle centred on dot (cx, cy), radius in dots."""
-        if radius <= 0:
-            return
-        n = max(MIN_CIRCLE_SAMPLES, int(np.ceil(2 * np.pi * radius * CIRCLE_SAMPLES_PER_DOT)))
-        a = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
-        self.plot(cx + radius * np.cos(a), cy + radius * np.sin(a))
+        self.plot(*circle_points(cx, cy, radius))
 
     def line(self, x0: float, y0: float, x1: float, y1: float) -> None:
         """A straight segment between two dot positions."""
@@ -80,14 +77,45 @@ class BrailleCanvas:
 
     def cell_bits(self) -> np.ndarray:
         """(height, width) uint8 braille bit masks, one per cell."""
-        blocks = self.dots.reshape(self.height, DOTS_PER_CELL_Y, self.width, DOTS_PER_CELL_X)
-        weighted = blocks * DOT_BITS[None, :, None, :]
-        bits: np.ndarray = weighted.sum(axis=(1, 3), dtype=np.uint16).astype(np.uint8)
-        return bits
+        return dots_to_bits(self.dots)
 
     def rows(self, blank: str = BLANK) -> list[str]:
         """The canvas as text, one string per cell row; empty cells become ``blank``."""
         return bits_to_rows(self.cell_bits(), blank)
+
+
+def circle_points(cx: float, cy: float, radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """Points (dot units) along a circle centred on dot (cx, cy), close enough that no dot of
+    its outline is skipped; none for a radius that is not positive."""
+    if radius <= 0:
+        return np.zeros(0), np.zeros(0)
+    n = max(MIN_CIRCLE_SAMPLES, int(np.ceil(2 * np.pi * radius * CIRCLE_SAMPLES_PER_DOT)))
+    a = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
+    return cx + radius * np.cos(a), cy + radius * np.sin(a)
+
+
+def dots_to_bits(dots: np.ndarray) -> np.ndarray:
+    """A (4 rows, 2 cols per cell) boolean dot grid folded into (rows, cols) uint8 bit masks."""
+    height, width = dots.shape[0] // DOTS_PER_CELL_Y, dots.shape[1] // DOTS_PER_CELL_X
+    blocks = dots.reshape(height, DOTS_PER_CELL_Y, width, DOTS_PER_CELL_X)
+    weighted = blocks * DOT_BITS[None, :, None, :]
+    bits: np.ndarray = weighted.sum(axis=(1, 3), dtype=np.uint16).astype(np.uint8)
+    return bits
+
+
+def point_bits(px: np.ndarray | float, py: np.ndarray | float, width: int, height: int) -> np.ndarray:
+    """The (height, width) bit masks that plotting the points on a canvas of that many cells
+    would give (``BrailleCanvas.plot``, then ``cell_bits``), at a cost per point rather than per
+    dot: a scan or a trail on a large map touches few of its cells."""
+    x = np.floor(np.asarray(px, dtype=float)).ravel()
+    y = np.floor(np.asarray(py, dtype=float)).ravel()
+    inside = (np.isfinite(x) & np.isfinite(y) & (x >= 0) & (x < width * DOTS_PER_CELL_X)
+              & (y >= 0) & (y < height * DOTS_PER_CELL_Y))
+    xi, yi = x[inside].astype(np.intp), y[inside].astype(np.intp)
+    bits = np.zeros((height, width), dtype=np.uint8)
+    np.bitwise_or.at(bits, (yi // DOTS_PER_CELL_Y, xi // DOTS_PER_CELL_X),
+                     DOT_BITS[yi % DOTS_PER_CELL_Y, xi % DOTS_PER_CELL_X])
+    return bits
 
 
 def bits_to_rows(bits: np.ndarray, blank: str = BLANK) -> list[str]:
@@ -129,3 +157,24 @@ def runs_to_line(text: str, codes: np.ndarray, style_of: Callable[[int], Style])
     starts = np.concatenate(([0], cuts))
     ends = np.concatenate((cuts, [len(text)]))
     return [Segment(text[s:e], style_of(int(codes[s]))) for s, e in zip(starts, ends)]
+
+
+RowT = TypeVar("RowT")
+
+
+class RowCache(Generic[RowT]):
+    """Each row's rendering (segments, a strip), kept while the row's text and codes stay the
+    same: from one frame to the next most rows of a view do not change, and a row handed back
+    as the very same object needs neither building nor repainting."""
+
+    def __init__(self, height: int) -> None:
+        self._rows: list[tuple[tuple[str, bytes], RowT] | None] = [None] * max(0, height)
+
+    def row(self, i: int, text: str, codes: np.ndarray, make: Callable[[], RowT]) -> RowT:
+        key = (text, codes.tobytes())
+        kept = self._rows[i]
+        if kept is not None and kept[0] == key:
+            return kept[1]
+        made = make()
+        self._rows[i] = (key, made)
+        return made

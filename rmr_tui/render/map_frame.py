@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from functools import partial
 
 import numpy as np
 from rich.style import Style
@@ -25,7 +26,17 @@ from rich.style import Style
 from rmr_algos.grid import OccupancyGrid
 from rmr_algos.kinematics import ROBOT_RADIUS_M
 from rmr_algos.odometry import Pose
-from rmr_tui.render.braille import DOTS_PER_CELL_X, DOTS_PER_CELL_Y, BrailleCanvas, Line, cell_rows, runs_to_line
+from rmr_tui.render.braille import (
+    DOTS_PER_CELL_X,
+    DOTS_PER_CELL_Y,
+    Line,
+    RowCache,
+    cell_rows,
+    circle_points,
+    dots_to_bits,
+    point_bits,
+    runs_to_line,
+)
 from rmr_tui.render.glyphs import UNICODE, CellChars, Glyphs, current
 
 # Zoom levels in metres per dot (a dot is square on a usual 1:2 terminal font).
@@ -221,23 +232,21 @@ def grid_layers(grid: OccupancyGrid, view: MapTransform,
     return walls[::-1].astype(bool), background[::-1]
 
 
-def polyline(canvas: BrailleCanvas, px: np.ndarray, py: np.ndarray) -> None:
-    """Dots along the segments joining consecutive points, in one vectorised pass."""
-    if len(px) == 0:
-        return
-    if len(px) == 1:
-        canvas.plot(px, py)
-        return
+def polyline_points(px: np.ndarray, py: np.ndarray, dot_width: int, dot_height: int) -> tuple[np.ndarray, np.ndarray]:
+    """Points (dot units) along the segments joining consecutive points, close enough that no
+    dot is skipped, in one vectorised pass; a segment running far off a view of that many
+    dots gets no more samples than crossing it a few times."""
+    if len(px) <= 1:
+        return px, py
     dx, dy = np.diff(px), np.diff(py)
     finite = np.isfinite(dx) & np.isfinite(dy)
     n = np.where(finite, np.ceil(np.maximum(abs(dx), abs(dy)) * LINE_SAMPLES_PER_DOT), 0)
-    # A segment running far off the view gets no more samples than crossing it a few times.
-    n = np.minimum(n, MAX_LINE_SAMPLES_PER_VIEW * (canvas.dot_width + canvas.dot_height))
+    n = np.minimum(n, MAX_LINE_SAMPLES_PER_VIEW * (dot_width + dot_height))
     n = n.astype(np.intp) + 1
     seg = np.repeat(np.arange(len(n)), n)
     first = np.cumsum(n) - n
     t = (np.arange(int(n.sum())) - first[seg]) / np.maximum(n[seg] - 1, 1)
-    canvas.plot(px[:-1][seg] + dx[seg] * t, py[:-1][seg] + dy[seg] * t)
+    return px[:-1][seg] + dx[seg] * t, py[:-1][seg] + dy[seg] * t
 
 
 def tour_mark(number: int) -> str:
@@ -261,53 +270,67 @@ def cell_chars(cells: CellChars | None) -> dict[int, str] | None:
 
 
 class MapFrame:
-    """Renders scenes for one view; keeps the pooled grid while the grid does not change."""
+    """Renders scenes for one view. The pooled grid is kept while the grid does not change;
+    the robot, the scan, the trail and the path are overlaid on it as bits set from their
+    points; a row whose text and colours are those of the last frame keeps its segments (the
+    same ``Line`` object, so a panel can tell at once that it needs no repaint)."""
 
     def __init__(self, view: MapTransform, glyphs: Glyphs | None = None) -> None:
         self.view = view
         self.glyphs = glyphs if glyphs is not None else current()
         self._chars = cell_chars(self.glyphs.cells)
         self._grid_key: tuple[int, int] | None = None
-        self._walls = np.zeros((view.dot_height, view.dot_width), dtype=bool)
+        self._wall_bits = np.zeros((view.height, view.width), dtype=np.uint8)
         self._background = np.zeros((view.height, view.width), dtype=bool)
+        self._classes: tuple[np.ndarray, np.ndarray] | None = None  # the masks pooled last
+        self._rows: RowCache[Line] = RowCache(view.height)
 
     def _pool_grid(self, grid: OccupancyGrid | None) -> None:
         key = (id(grid), grid.version) if grid is not None else None
         if key == self._grid_key:
             return
+        same_grid = key is not None and self._grid_key is not None and key[0] == self._grid_key[0]
         self._grid_key = key
         if grid is None:
-            self._walls[:] = False
+            self._wall_bits[:] = 0
             self._background[:] = False
+            self._classes = None
             return
-        self._walls, self._background = grid_layers(grid, self.view, grid.occupied(), grid.free())
+        # A scan changes the log-odds of hundreds of cells but rarely what they show.
+        occupied, free = grid.occupied(), grid.free()
+        kept = self._classes
+        if same_grid and kept is not None and np.array_equal(kept[0], occupied) and np.array_equal(kept[1], free):
+            return
+        self._classes = (occupied, free)
+        walls, self._background = grid_layers(grid, self.view, occupied, free)
+        self._wall_bits = dots_to_bits(walls)
+
+    def _bits(self, px: np.ndarray | float, py: np.ndarray | float) -> np.ndarray:
+        return point_bits(px, py, self.view.width, self.view.height)
 
     def render(self, scene: MapScene, message: Sequence[str] = ()) -> list[Line]:
         view = self.view
         if view.width <= 0 or view.height <= 0:
             return [[] for _ in range(max(0, view.height))]
         self._pool_grid(scene.grid)
-        walls = BrailleCanvas(view.width, view.height)
-        walls.dots[:] = self._walls
-        trail, hits, path, robot = (BrailleCanvas(view.width, view.height) for _ in range(4))
-        if len(scene.trail):
-            trail.plot(*view.to_dots(scene.trail[:, 0], scene.trail[:, 1]))
-        if len(scene.hits):
-            hits.plot(*view.to_dots(scene.hits[:, 0], scene.hits[:, 1]))
+        none = np.zeros((view.height, view.width), dtype=np.uint8)
+        trail_bits = self._bits(*view.to_dots(scene.trail[:, 0], scene.trail[:, 1])) if len(scene.trail) else none
+        hit_bits = self._bits(*view.to_dots(scene.hits[:, 0], scene.hits[:, 1])) if len(scene.hits) else none
+        path_bits = none
         if scene.path:
             points = np.asarray(scene.path, dtype=float)
-            polyline(path, *view.to_dots(points[:, 0], points[:, 1]))
+            px, py = view.to_dots(points[:, 0], points[:, 1])
+            path_bits = self._bits(*polyline_points(px, py, view.dot_width, view.dot_height))
         pose = scene.pose
         radius = ROBOT_RADIUS_M / view.m_per_dot
+        robot_bits = none
         if pose is not None and radius >= MIN_ROBOT_OUTLINE_DOTS:
             cx, cy = view.to_dots(pose.x, pose.y)
-            robot.circle(float(cx), float(cy), radius)
+            robot_bits = self._bits(*circle_points(float(cx), float(cy), radius))
 
-        wall_bits = walls.cell_bits()
-        hit_bits = hits.cell_bits()
-        hit_bits[wall_bits != 0] = 0  # the map wins where it already has the wall
-        layers = ((TRAIL, trail.cell_bits()), (WALL, wall_bits), (HIT, hit_bits),
-                  (PATH, path.cell_bits()), (ROBOT, robot.cell_bits()))
+        wall_bits = self._wall_bits
+        hit_bits = np.where(wall_bits != 0, 0, hit_bits).astype(np.uint8)  # the map wins where it has the wall
+        layers = ((TRAIL, trail_bits), (WALL, wall_bits), (HIT, hit_bits), (PATH, path_bits), (ROBOT, robot_bits))
         bits = np.zeros((view.height, view.width), dtype=np.uint8)
         layer = np.full(bits.shape, BLANK, dtype=np.int8)
         for kind, layer_bits in layers:
@@ -331,8 +354,9 @@ class MapFrame:
                 rows[cell[1]][cell[0]] = char
                 layer[cell[1], cell[0]] = kind
         self._overlay_message(rows, layer, message)
-        return [self._strip("".join(chars), layer[i], self._background[i])
-                for i, chars in enumerate(rows)]
+        codes = layer.astype(np.int16) * 2 + self._background  # the colours: layer and background
+        return [self._rows.row(i, text, codes[i], partial(self._strip, text, codes[i]))
+                for i, text in enumerate("".join(chars) for chars in rows)]
 
     def _overlay_message(self, rows: list[list[str]], layer: np.ndarray,
                          message: Sequence[str]) -> None:
@@ -346,9 +370,8 @@ class MapFrame:
             layer[first + i, col:col + len(text)] = MESSAGE
 
     @staticmethod
-    def _strip(text: str, layer_row: np.ndarray, free_row: np.ndarray) -> Line:
-        """Runs of equal (layer, background) become one segment each."""
-        code = layer_row.astype(np.int16) * 2 + free_row
-        return runs_to_line(text, code, lambda c: FOREGROUND[c // 2] + (FREE_BACKGROUND if c % 2 else NO_BACKGROUND))
+    def _strip(text: str, codes: np.ndarray) -> Line:
+        """Runs of equal (layer, background) codes become one segment each."""
+        return runs_to_line(text, codes, lambda c: FOREGROUND[c // 2] + (FREE_BACKGROUND if c % 2 else NO_BACKGROUND))
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from functools import partial
 
 import numpy as np
 from rich.style import Style
@@ -19,8 +20,17 @@ from textual.widget import Widget
 
 from rmr_algos.kinematics import ROBOT_RADIUS_M
 from rmr_tui.link.lidar import Scan
-from rmr_tui.render.braille import DOTS_PER_CELL_X, DOTS_PER_CELL_Y, BrailleCanvas, cell_rows, runs_to_line
+from rmr_tui.render.braille import (
+    DOTS_PER_CELL_X,
+    DOTS_PER_CELL_Y,
+    BrailleCanvas,
+    RowCache,
+    cell_rows,
+    point_bits,
+    runs_to_line,
+)
 from rmr_tui.render.glyphs import CellChars, Glyphs, current
+from rmr_tui.ui.repaint import refresh_changed_rows, set_border
 
 # Zoom levels: the radius (m) that fits in the panel. The default fits a 4 m sweep.
 RANGES_M: tuple[float, ...] = (1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0)
@@ -83,6 +93,7 @@ class LidarFrame:
         self._draw_robot()
         self._ring_bits = self.rings.cell_bits()
         self._robot_bits = self.robot.cell_bits()
+        self._rows: RowCache[Strip] = RowCache(height)
 
     def to_dots(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Robot frame (m) to dot coordinates: forward up, left to the left."""
@@ -117,11 +128,10 @@ class LidarFrame:
 
     def render(self, scan: Scan | None, message: Sequence[str] = ()) -> list[Strip]:
         """One strip per cell row: rings dim, hits bright, robot on top, then the text."""
-        hits = BrailleCanvas(self.width, self.height)
+        hit_bits = np.zeros((self.height, self.width), dtype=np.uint8)
         if scan is not None and len(scan):
             x, y = scan_points(scan, self.range_m)
-            hits.plot(*self.to_dots(x, y))
-        hit_bits = hits.cell_bits()
+            hit_bits = point_bits(*self.to_dots(x, y), self.width, self.height)
         bits = self._ring_bits | hit_bits | self._robot_bits
         layer = np.full(bits.shape, BLANK, dtype=np.int8)
         layer[self._ring_bits != 0] = RING
@@ -134,7 +144,8 @@ class LidarFrame:
         for row, col, text in self.labels:
             self._overlay(rows, layer, row, col, text, LABEL)
         self._overlay_message(rows, layer, message)
-        return [self._strip("".join(chars), layer[i]) for i, chars in enumerate(rows)]
+        return [self._rows.row(i, text, layer[i], partial(self._strip, text, layer[i]))
+                for i, text in enumerate("".join(chars) for chars in rows)]
 
     def _overlay(self, rows: list[list[str]], layer: np.ndarray, row: int, col: int,
                  text: str, kind: int) -> None:
@@ -197,8 +208,11 @@ class LidarView(Widget):
             return False
         self._scan = scan
         self._message = message
-        self._strips = None
-        self.refresh()
+        old, self._strips = self._strips, None
+        if old is None or not self.is_mounted:
+            self.refresh()
+        else:
+            refresh_changed_rows(self, old, self._ensure_strips(self.size))
         return True
 
     def zoom(self, steps: int) -> bool:
@@ -223,8 +237,8 @@ class LidarView(Widget):
 
     def _update_title(self) -> None:
         sep = current().sep
-        self.border_title = f"Lidar {sep} {self.range_m:g} m"
-        self.border_subtitle = f"{self._address} {sep} [ ] zoom" if self._address else "[ ] zoom"
+        set_border(self, f"Lidar {sep} {self.range_m:g} m",
+                   f"{self._address} {sep} [ ] zoom" if self._address else "[ ] zoom")
 
     def on_resize(self) -> None:
         self._frame = None

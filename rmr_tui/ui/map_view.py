@@ -6,7 +6,8 @@ robot in view but never slides past the map's edge (``rmr_tui.render.map_fit``).
 wheel zooms, a drag pans (and picks no goal), a click picks a goal.
 
 A Line API widget like the lidar view: the strips are rebuilt only when the grid's version,
-the pose, the scan, the path, the view or the size changed; ``render_line`` hands them out.
+the pose, the scan, the path, the view or the size changed, and only the rows that differ are
+repainted; ``render_line`` hands them out.
 """
 
 from __future__ import annotations
@@ -19,9 +20,10 @@ from textual.strip import Strip
 from textual.widget import Widget
 
 from rmr_algos.odometry import Pose
-from rmr_tui.render.braille import DOTS_PER_CELL_X, DOTS_PER_CELL_Y
+from rmr_tui.render.braille import DOTS_PER_CELL_X, DOTS_PER_CELL_Y, Line
 from rmr_tui.render.map_fit import Extent, fit_zoom_index, follow_centre, grow, known_extent
 from rmr_tui.render.map_frame import AUTO_SPAN_M, M_PER_DOT, ORIGIN_MARK, PAN_FRACTION, MapFrame, MapScene, MapTransform
+from rmr_tui.ui.repaint import refresh_changed_rows, set_border
 
 __all__ = ["MapView", "MapScene", "MapTransform", "auto_zoom_index", "M_PER_DOT"]
 
@@ -56,6 +58,8 @@ class MapView(Widget):
         self._centre = (0.0, 0.0)
         self._frame: MapFrame | None = None
         self._strips: list[Strip] | None = None
+        self._lines_shown: list[tuple[int, Strip]] = []  # (id of a frame's line, its strip)
+        self._kept_lines: list[Line] = []
         self._known: tuple[tuple[int, int] | None, Extent | None] = (None, None)  # grid key, its extent
         self._drag: tuple[int, int, float, float] | None = None  # screen x, y and centre at the press
         self._dragged = False  # the press moved: its click picks no goal
@@ -124,7 +128,12 @@ class MapView(Widget):
         self._scene = scene
         self._scene_key = key
         self._message = message
-        self._invalidate()
+        self._update_title()
+        old, self._strips = self._strips, None
+        if old is None or not self.is_mounted:
+            self.refresh()
+        else:
+            refresh_changed_rows(self, old, self._ensure_strips())
         return True
 
     def zoom(self, steps: int) -> bool:
@@ -205,10 +214,10 @@ class MapView(Widget):
     def _update_title(self) -> None:
         scale = self.m_per_dot * DOTS_PER_CELL_X if self.is_mounted else None
         title = "Map" if scale is None else f"Map · {scale:g} m/char"
-        self.border_title = f"{title} · {self._scene.note}" if self._scene.note else title
         cx, cy = self.centre
         where = "follow" if self.follow else f"centre {cx:+.1f} {cy:+.1f}"
-        self.border_subtitle = f"x→ y↑ {ORIGIN_MARK}=0,0 · {where}"
+        set_border(self, f"{title} · {self._scene.note}" if self._scene.note else title,
+                   f"x→ y↑ {ORIGIN_MARK}=0,0 · {where}")
 
     def on_resize(self) -> None:
         self._frame = None
@@ -221,8 +230,11 @@ class MapView(Widget):
             self._frame = MapFrame(view)
             self._strips = None
         if self._strips is None:
-            width = view.width
-            self._strips = [Strip(line, width) for line in self._frame.render(self._scene, self._message)]
+            lines = self._frame.render(self._scene, self._message)
+            kept = dict(self._lines_shown)  # a row the frame kept keeps its strip
+            self._strips = [kept.get(id(line)) or Strip(line, view.width) for line in lines]
+            self._lines_shown = [(id(line), strip) for line, strip in zip(lines, self._strips)]
+            self._kept_lines = lines  # the ids above stay valid while the lines live
         return self._strips
 
     def render_line(self, y: int) -> Strip:

@@ -17,6 +17,7 @@ from rmr_tui.brain.interface import MappingState
 from rmr_tui.brain.snapshot import SessionSnapshot
 from rmr_tui.link.robot_link import LinkView
 from rmr_tui.render.glyphs import UNICODE, Glyphs, current
+from rmr_tui.ui.repaint import set_border
 from rmr_tui.ui.words import nav_words, navigator_words, planner_words
 
 BATTERY_EMPTY_V = 14.0
@@ -288,6 +289,7 @@ class SnapshotPanel(Static):
     def __init__(self, *, id: str | None = None, title: str | None = None) -> None:
         super().__init__("", id=id)
         self.border_title = title if title is not None else self.TITLE.format(sep=current().sep)
+        self.auto_links = False  # no text here is a link: spare Textual's link styling of each line
         self._last: Text | None = None
 
     def make_text(self, snap: SessionSnapshot) -> Text:
@@ -297,8 +299,11 @@ class SnapshotPanel(Static):
         text = self.make_text(snap)
         if text == self._last:
             return False
+        # The panels are as tall as their text and as wide as the side column: only a
+        # change in the number of lines needs a layout of the screen.
+        relayout = self._last is None or text.plain.count("\n") != self._last.plain.count("\n")
         self._last = text
-        self.update(text)
+        self.update(text, layout=relayout)
         return True
 
     @property
@@ -314,7 +319,7 @@ class PosePanel(SnapshotPanel):
         return pose_nav_text(snap)
 
     def show(self, snap: SessionSnapshot) -> bool:
-        self.border_title = pose_title(snap)
+        set_border(self, title=pose_title(snap))
         return super().show(snap)
 
 
@@ -332,7 +337,7 @@ class LinkPanel(SnapshotPanel):
         return link_text(snap)
 
     def show(self, snap: SessionSnapshot) -> bool:
-        self.border_subtitle = link_subtitle(snap.link)
+        set_border(self, subtitle=link_subtitle(snap.link))
         return super().show(snap)
 
 
@@ -341,6 +346,7 @@ class StatusLine(Static):
 
     def __init__(self, *, id: str | None = None) -> None:
         super().__init__("", id=id)
+        self.auto_links = False
         self._last: tuple[str, bool] | None = None
         self.error: str | None = None
 
@@ -351,7 +357,7 @@ class StatusLine(Static):
             return False
         self._last = key
         self.set_class(alarm, "alarm")
-        self.update(text)
+        self.update(text, layout=False)  # one row, always
         return True
 
     @property
