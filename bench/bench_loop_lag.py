@@ -1,4 +1,5 @@
-"""Event-loop lag of the console while it drives a goal run with replanning on a 1 cm map.
+"""Event-loop lag and replanning time of the console while it drives a goal run with
+replanning on a 1 cm map.
 
 `rmr-tui sim` runs in its own process (the robot, over UDP on loopback); this process runs the
 real `run --robot` code (rmr_tui.headless.run.run_on_robot) on the incomplete arena map at
@@ -6,9 +7,14 @@ real `run --robot` code (rmr_tui.headless.run.run_on_robot) on the incomplete ar
 late the event loop wakes it (asked for every 5 ms). With ``--inline`` the plans run on the
 loop, as before they moved to a worker thread, for comparison.
 
+Each plan is timed from its request to its result arriving on the event loop (the copy of the
+grid, the cost field when the map changed, the search, the smoothing, the hand-back), and by
+its own ``plan_ms`` (search and smoothing).
+
     .venv/bin/python bench/bench_loop_lag.py [--inline] [--runs 3]
 
-Target (issue 7): p99 <= 20 ms, max <= 50 ms, and no link loss.
+Targets: event-loop lag p99 <= 20 ms, max <= 50 ms, and no link loss (issue 7); a replan
+within a scan period, 100 ms, at p99 (issue 11).
 """
 
 from __future__ import annotations
@@ -23,16 +29,35 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from rmr_algos.grid import OccupancyGrid  # noqa: E402
 from rmr_algos.odometry import Pose  # noqa: E402
+from rmr_algos.planning import PlanConfig, PlanResult  # noqa: E402
 from rmr_tui import wiring  # noqa: E402
 from rmr_tui.brain.config import BrainConfig  # noqa: E402
-from rmr_tui.brain.plan_service import InlinePlanner  # noqa: E402
+from rmr_tui.brain.plan_service import InlinePlanner, PlanDone, Point, ThreadPlanner  # noqa: E402
 from rmr_tui.headless.run import RunPlan, run_on_robot  # noqa: E402
 from tests.udp_relay import start_sim_process, stop_process  # noqa: E402
 
 MAPS = Path(__file__).resolve().parent.parent / "maps"
 PROBE_PERIOD_S = 0.005
 GOALS = ((5.5, 6.5), (5.3, 1.0), (1.0, 6.0))  # long runs past the boxes the map lacks
+
+
+PLAN_TIMES: list[tuple[float, float]] = []  # (request to result ms, plan_ms) of every plan
+
+
+class TimedPlanner(ThreadPlanner):
+    """The console's planner, each plan timed from its request to its result on the loop."""
+
+    def request(self, grid: OccupancyGrid, start: Point, goal: Point, config: PlanConfig,
+                done: PlanDone) -> None:
+        t0 = time.perf_counter()
+
+        def timed(result: PlanResult) -> None:
+            PLAN_TIMES.append((1000.0 * (time.perf_counter() - t0), result.plan_ms))
+            done(result)
+
+        super().request(grid, start, goal, config, timed)
 
 
 async def lag_probe(lags: list[float], stop: asyncio.Event) -> None:
@@ -71,6 +96,8 @@ def main() -> None:
     args = parser.parse_args()
     if args.inline:
         wiring.ThreadPlanner = InlinePlanner  # type: ignore[misc, assignment]
+    else:
+        wiring.ThreadPlanner = TimedPlanner  # type: ignore[misc]
     lags: list[float] = []
     reports = [asyncio.run(one_run(GOALS[i % len(GOALS)], lags)) for i in range(args.runs)]
     ms = [1000.0 * lag for lag in lags]
@@ -83,7 +110,12 @@ def main() -> None:
           f"max {max(ms):.1f} ms (target p99 <= 20, max <= 50)")
     losses = sum("link lost" in str(r["reason"]) for r in reports)
     print(f"runs that reported a link loss: {losses}")
-
+    if PLAN_TIMES:  # every plan: the first of each run and the replans
+        wall = [w for w, _ in PLAN_TIMES]
+        own = [p for _, p in PLAN_TIMES]
+        print(f"plans: {len(PLAN_TIMES)} ({len(reports)} first plans, the rest replans); request to result "
+              f"p50 {statistics.median(wall):.1f} ms, p99 {percentile(wall, 0.99):.1f} ms, max {max(wall):.1f} ms; "
+              f"plan_ms p50 {statistics.median(own):.1f}, p99 {percentile(own, 0.99):.1f} (target p99 <= 100 ms)")
 
 if __name__ == "__main__":
     main()

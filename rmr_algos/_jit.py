@@ -12,11 +12,19 @@ seconds for all kernels) on disk.
 from __future__ import annotations
 
 import importlib
+import importlib.util
 from collections.abc import Callable
 from types import ModuleType
 from typing import Any, TypeVar, cast
 
 Kernel = TypeVar("Kernel", bound=Callable[..., Any])
+
+
+# Whether numba is there, without importing it: the import costs a tenth of a second, which the
+# console's first frame should not wait for. The kernel modules (astar, floodfill,
+# lineofsight, fit_kernels) import it as they are imported, and their users import them
+# when first needed (``warm_up`` does, once the first frame is drawn).
+HAVE_NUMBA = importlib.util.find_spec("numba") is not None
 
 
 def _import_numba() -> ModuleType | None:
@@ -26,16 +34,13 @@ def _import_numba() -> ModuleType | None:
         return None
 
 
-_numba = _import_numba()
-HAVE_NUMBA = _numba is not None
-
-
 def jit(func: Kernel) -> Kernel:
     """The compiled kernel; without numba the plain function, which callers never run (they
     ask ``use_jit`` first and take their numpy / heapq versions)."""
-    if _numba is None:
+    numba = _import_numba() if HAVE_NUMBA else None
+    if numba is None:
         return func
-    return cast(Kernel, _numba.njit(cache=True, nogil=True)(func))
+    return cast(Kernel, numba.njit(cache=True, nogil=True)(func))
 
 
 def use_jit(requested: bool | None) -> bool:

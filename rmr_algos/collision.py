@@ -11,8 +11,11 @@ stop forward motion until the map has caught up (or the robot has turned away).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from rmr_algos._jit import use_jit as _use_jit
 from rmr_algos.costmap import FIT_MARGIN_M
 from rmr_algos.lidar_model import LidarModel
 from rmr_algos.transform import Pose, apply, apply_inverse
@@ -33,18 +36,27 @@ def reach_for(speed: float, to_goal: float) -> float:
 
 
 def hits_in_strip(pose: Pose, hits_xy: np.ndarray, radius: float, reach: float, curvature: float = 0.0,
-                  at_goal: bool = False) -> int:
+                  at_goal: bool = False, *, use_jit: bool | None = None) -> int:
     """How many world-frame hits (N x 2) the robot's disc (``radius`` plus the margin) would
     sweep over while its centre drives ``reach`` from ``pose`` along an arc of ``curvature``
     (1/m, left positive; 0 straight). Only hits ahead of the robot's centre count: a wall
     passed at the margin is beside it, not in its way. When the reach ends ``at_goal`` the
     disc there, where the robot stops, keeps only the planner's ``FIT_MARGIN_M``: a goal the
-    plan found room for 2.5 cm from a wall stays reachable through the lidar's noise."""
+    plan found room for 2.5 cm from a wall stays reachable through the lidar's noise.
+    ``use_jit``: the compiled loop (``fit_kernels.strip_hits``) or these numpy lines; None,
+    the loop if numba is there."""
     if hits_xy.size == 0:
         return 0
-    x, y = apply_inverse(pose, hits_xy[:, 0], hits_xy[:, 1])
     half = radius + STRIP_MARGIN_M
-    if abs(curvature) < STRAIGHT_CURVATURE:
+    end_half = radius + FIT_MARGIN_M if at_goal else half
+    straight = abs(curvature) < STRAIGHT_CURVATURE
+    if _use_jit(use_jit):  # every control step: one compiled loop instead of a dozen array operations
+        from rmr_algos import fit_kernels  # numba when first asked, not at import
+
+        return int(fit_kernels.strip_hits(hits_xy, pose.x, pose.y, math.cos(pose.theta), math.sin(pose.theta),
+                                          half, reach, curvature, straight, end_half))
+    x, y = apply_inverse(pose, hits_xy[:, 0], hits_xy[:, 1])
+    if straight:
         along, across = x, np.abs(y)
         end_x, end_y = reach, 0.0
     else:
@@ -53,7 +65,6 @@ def hits_in_strip(pose: Pose, hits_xy: np.ndarray, radius: float, reach: float, 
         along = abs(r) * np.mod(np.arctan2(x, np.sign(r) * (r - y)), 2.0 * np.pi)  # arc length to it
         turned = reach * curvature
         end_x, end_y = r * np.sin(turned), r * (1.0 - np.cos(turned))
-    end_half = radius + FIT_MARGIN_M if at_goal else half
     swept = ((along < reach) & (across <= half)) | (np.hypot(x - end_x, y - end_y) <= end_half)
     return int(np.count_nonzero(swept & (x > 0.0)))
 

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rmr_algos._jit import use_jit as _use_jit
 from rmr_algos.grid import OccupancyGrid
 from rmr_algos.inflation import LETHAL_RADIUS_M, decaying_cost, distance_field, lethal_mask
 from rmr_algos.odometry import Pose
@@ -87,13 +88,21 @@ class CostField:
             return math.inf
         return float(self.distance_m[r, c])
 
-    def fits(self, a: tuple[float, float], b: tuple[float, float], radius: float, face_slack: bool = True) -> bool:
+    def fits(self, a: tuple[float, float], b: tuple[float, float], radius: float, face_slack: bool = True,
+             *, use_jit: bool | None = None) -> bool:
         """Whether a disc of ``radius`` keeps ``FIT_MARGIN_M`` from every obstacle of this
         field all along the segment a-b, sampled every half cell. A cell's distance is to
         the obstacle cell's centre, and the face may lie up to half a cell nearer: with
         ``face_slack`` that half cell is taken off (certain, for shortcuts and arcs); without
         it the check trusts the centres (for a goal's last approach, which the lidar's watch
-        on the way ahead guards). Off the grid the field knows no obstacle."""
+        on the way ahead guards). Off the grid the field knows no obstacle. ``use_jit``: the
+        compiled kernel (``fit_kernels``) or these numpy lines; None, the kernel if numba is there."""
+        need = radius + FIT_MARGIN_M + (self.resolution / 2.0 if face_slack else 0.0)
+        if _use_jit(use_jit):
+            from rmr_algos import fit_kernels  # numba when first asked, not at import
+
+            return bool(fit_kernels.segment_fits(self.distance_m, self.origin_x, self.origin_y, self.resolution,
+                                                 float(a[0]), float(a[1]), float(b[0]), float(b[1]), need))
         length = math.hypot(b[0] - a[0], b[1] - a[1])
         if not math.isfinite(length):
             return False
@@ -101,7 +110,6 @@ class CostField:
         rows = np.floor((a[1] + (b[1] - a[1]) * k - self.origin_y) / self.resolution).astype(np.int64)
         cols = np.floor((a[0] + (b[0] - a[0]) * k - self.origin_x) / self.resolution).astype(np.int64)
         inside = (rows >= 0) & (rows < self.shape[0]) & (cols >= 0) & (cols < self.shape[1])
-        need = radius + FIT_MARGIN_M + (self.resolution / 2.0 if face_slack else 0.0)
         return bool((self.distance_m[rows[inside], cols[inside]] >= need).all())
 
 
@@ -131,20 +139,27 @@ class RobotInField:
     field: CostField
     radius: float
 
-    def fits(self, a: tuple[float, float], b: tuple[float, float]) -> bool:
-        return self.field.fits(a, b, self.radius)
+    def fits(self, a: tuple[float, float], b: tuple[float, float], *, use_jit: bool | None = None) -> bool:
+        return self.field.fits(a, b, self.radius, use_jit=use_jit)
 
-    def arc_fits(self, pose: Pose, v: float, omega: float, horizon_s: float) -> bool:
+    def arc_fits(self, pose: Pose, v: float, omega: float, horizon_s: float, *, use_jit: bool | None = None) -> bool:
         """The arc (v, omega) from ``pose`` for ``horizon_s``, as chords of at most half a
-        cell, each of which must fit."""
+        cell, each of which must fit (``use_jit`` as in ``CostField.fits``)."""
         x, y, theta = pose.x, pose.y, pose.theta
         steps = max(1, math.ceil(2.0 * abs(v) * horizon_s / self.field.resolution),
                     math.ceil(abs(omega) * horizon_s / ARC_CHORD_RAD))
+        if _use_jit(use_jit):
+            from rmr_algos import fit_kernels  # numba when first asked, not at import
+
+            f = self.field
+            need = self.radius + FIT_MARGIN_M + f.resolution / 2.0
+            return bool(fit_kernels.arc_fits(f.distance_m, f.origin_x, f.origin_y, f.resolution, float(x), float(y),
+                                             float(theta), float(v), float(omega), float(horizon_s), int(steps), need))
         dt = horizon_s / steps
         for _ in range(steps):
             theta_mid = theta + 0.5 * omega * dt
             nx, ny = x + v * dt * math.cos(theta_mid), y + v * dt * math.sin(theta_mid)
-            if not self.fits((x, y), (nx, ny)):
+            if not self.fits((x, y), (nx, ny), use_jit=False):
                 return False
             x, y, theta = nx, ny, theta + omega * dt
         return True

@@ -12,7 +12,6 @@ any radius.
 from __future__ import annotations
 
 import numpy as np
-from scipy import ndimage
 
 from rmr_algos.kinematics import ROBOT_RADIUS_M
 
@@ -30,6 +29,8 @@ def distance_field(obstacles: np.ndarray, resolution: float) -> np.ndarray:
     obstacles = np.asarray(obstacles, dtype=bool)
     if not obstacles.any():
         return np.full(obstacles.shape, np.inf)
+    from scipy import ndimage  # here, not at import: the console's start-up does not wait for it
+
     distance: np.ndarray = ndimage.distance_transform_edt(~obstacles) * resolution
     return distance
 

@@ -21,7 +21,6 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.ndimage import distance_transform_edt
 
 from rmr_algos.geometry import inside_polygon, polygon_edges
 from rmr_algos.grid import OccupancyGrid
@@ -45,6 +44,8 @@ def signed_distance(occupied: np.ndarray, resolution: float) -> np.ndarray:
     nearest free node, less one node, so the field runs linearly through the first
     occupied row.
     """
+    from scipy.ndimage import distance_transform_edt  # here, not at import: start-up does not wait
+
     outside = distance_transform_edt(~occupied, sampling=resolution)
     inside = distance_transform_edt(occupied, sampling=resolution) - resolution
     signed: np.ndarray = np.where(occupied, -inside, outside)

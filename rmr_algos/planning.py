@@ -23,9 +23,8 @@ from dataclasses import dataclass, field, replace
 from typing import Any, Literal
 
 import numpy as np
-from scipy.spatial import cKDTree
 
-from rmr_algos.astar import astar
+from rmr_algos.collision import hits_in_strip
 from rmr_algos.costmap import (
     COST_SCALING,
     COST_WEIGHT,
@@ -33,13 +32,13 @@ from rmr_algos.costmap import (
     INFLATION_RADIUS_M,
     CostField,
     CostParams,
+    RobotInField,
     cost_field,
 )
-from rmr_algos.floodfill import descend, turn_points, wavefront
 from rmr_algos.grid import FREE_L, OCCUPIED_L, OccupancyGrid
 from rmr_algos.inflation import LETHAL_SAFETY_M
 from rmr_algos.kinematics import ROBOT_RADIUS_M
-from rmr_algos.lineofsight import polyline_length, smooth_path, stepwise_cost
+from rmr_algos.transform import Pose
 
 __all__ = ["PlanConfig", "PlanResult", "plan", "inflate", "costs", "path_clear", "plan_ahead_clear", "Planner",
            "PLANNERS"]
@@ -182,12 +181,14 @@ def plan(
                           f"{config.goal_snap_m:.2f} m")
         goal_point = _centre(grid, goal_cell)
 
+    from rmr_algos import astar, floodfill, lineofsight  # the kernels (and numba) when first planned with
+
     numbers = None
     if config.planner == "floodfill":
-        numbers = wavefront(blocked, goal_cell, start_cell)
-        cells = descend(numbers, start_cell)
+        numbers = floodfill.wavefront(blocked, goal_cell, start_cell)
+        cells = floodfill.descend(numbers, start_cell)
     else:
-        cells = astar(field.steps, field.shape, start_cell, goal_cell, step_range=field.step_range)
+        cells = astar.astar(field.steps, field.shape, start_cell, goal_cell, step_range=field.step_range)
     if len(cells) == 0:
         return failed("unreachable", f"goal {_fmt(gx, gy)} is unreachable from {_fmt(sx, sy)}", numbers)
 
@@ -196,13 +197,14 @@ def plan(
     points[0] = _continuous(grid, *start_point)
     points[-1] = _continuous(grid, *goal_point)
     if config.planner == "astar" and config.smooth:
-        keep, cost, length = smooth_path(blocked, field.factor, points)
+        keep, cost, length = lineofsight.smooth_path(blocked, field.factor, points)
         kept = points[keep]
     else:
-        keep = turn_points(cells) if config.planner == "floodfill" and len(cells) > 1 else np.arange(len(points))
-        cost = stepwise_cost(field.factor, points)
+        turns = config.planner == "floodfill" and len(cells) > 1
+        keep = floodfill.turn_points(cells) if turns else np.arange(len(points))
+        cost = lineofsight.stepwise_cost(field.factor, points)
         kept = points[keep]
-        length = polyline_length(kept)
+        length = lineofsight.polyline_length(kept)
     xs = grid.origin_x + kept[1:-1, 1] * grid.resolution
     ys = grid.origin_y + kept[1:-1, 0] * grid.resolution
     waypoints = (start_point, *zip(xs.tolist(), ys.tolist(), strict=True), goal_point)
@@ -298,6 +300,8 @@ def path_clear(grid: OccupancyGrid, points: np.ndarray | list[tuple[float, float
     cells = np.argwhere(obstacles)
     if cells.size == 0:
         return True
+    from scipy.spatial import cKDTree  # here, not at import: the console's start-up does not wait for it
+
     samples = np.column_stack((rows - r0, cols - c0)).astype(np.float64)
     distance, _ = cKDTree(cells).query(samples, distance_upper_bound=radius + 1.0)
     return not bool((distance < radius).any())
@@ -339,3 +343,8 @@ def warm_up() -> None:
     grid = OccupancyGrid(0.1, shape=(8, 8))
     for planner in ("astar", "floodfill"):
         plan(grid, (0.15, 0.15), (0.65, 0.45), PlanConfig(planner=planner, robot_radius=0.01, margin=0.0))
+    # The regulator's and the strip watch's clearance kernels, first called while driving.
+    robot = RobotInField(cost_field(grid), 0.01)
+    robot.arc_fits(Pose(0.15, 0.15, 0.0), 0.1, 0.1, 0.5)
+    hits_in_strip(Pose(0.15, 0.15, 0.0), np.array([[0.3, 0.15], [0.3, 0.5]]), 0.01, 0.2, 0.5)
+    hits_in_strip(Pose(0.15, 0.15, 0.0), np.array([[0.3, 0.15]]), 0.01, 0.2)

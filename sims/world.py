@@ -26,7 +26,6 @@ from rmr_algos.geometry import inside_polygon, polygon_area, polygon_edges
 from rmr_algos.grid import OccupancyGrid
 from rmr_algos.mapio import MapFormatError, detect_format, load_map, parse_polygon_world, read_text_file
 from rmr_algos.raster import rasterise_world
-from sims.gridworld import GridWorld
 
 __all__ = ["World", "SimWorld", "WorldFormatError", "parse_world", "load_world", "load_sim_world", "start_problem",
            "cast_on_segments", "DEFAULT_WORLD"]
@@ -221,5 +220,7 @@ def load_sim_world(path: str | Path) -> SimWorld:
     kind = detect_format(path)
     if kind == "world":
         return load_world(path)
+    from sims.gridworld import GridWorld  # its compiled ray cast (numba) only for map-file worlds
+
     grid = load_map(path, unlisted="free") if kind == "seedmap" else load_map(path)
     return GridWorld(grid, str(path))

@@ -17,7 +17,8 @@ from rmr_algos.kinematics import ROBOT_RADIUS_M
 from rmr_algos.mapio import parse_polygon_world, rasterise_world
 from rmr_algos.planning import PlanConfig, inflate, plan
 from rmr_tui.headless.trials import parse_pairs
-from sims.generate import WorldSpec, generate_arena, write_world_set
+from sims.generate.arena import generate_arena, write_world_set
+from sims.generate.spec import WorldSpec
 from sims.world import load_sim_world, load_world, start_problem
 from tests.test_course_world_reader import course_read
 

@@ -84,7 +84,6 @@ def console(
         return
     if robot is not None:
         refuse_simulator_options(ctx, SIMULATOR_ONLY)
-    from rmr_algos.planning import warm_up
     from rmr_tui import wiring
     from rmr_tui.clock import MonotonicClock
     from rmr_tui.headless.run import RunPlan, given_map
@@ -98,7 +97,6 @@ def console(
     config = teleop_config(odometry, teleop, deadman_timeout, max_speed, max_turn, arc_formula, own_map)
     pose = parse_start(start)
     grid, localiser = given_map(RunPlan(goals=(), start=pose, map_path=map_path), config)
-    warm_up()  # compile or load the planner's kernels now, not while the robot drives
     if robot is None:
         system = wiring.simulated_system(simulator_world(world, pose, sim_like), pose, config, clock=MonotonicClock(),
                                          seed=seed, grid=grid, localiser=localiser, noise=preset(noise),
@@ -122,10 +120,12 @@ async def _run_tui(build: Callable[[], Awaitable[System]], label: str, keys: dic
 
     Returns the app's exit code: 0 after q, 1 after an uncaught error, 128 + N after signal N.
     """
+    from rmr_algos.planning import warm_up
     from rmr_tui.ui.app import RmrApp
 
     system = await build()
-    tui = RmrApp(system.session, runner=system.run, robot_label=label, exit_deadline_s=EXIT_DEADLINE_S, keymap=keys)
+    tui = RmrApp(system.session, runner=system.run, robot_label=label, exit_deadline_s=EXIT_DEADLINE_S, keymap=keys,
+                 prepare=warm_up)  # the planner's kernels loaded once the console shows, before the link opens
     try:
         system.session.start()
         await tui.run_async()

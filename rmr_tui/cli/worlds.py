@@ -42,7 +42,9 @@ def world_generate(
 ) -> None:
     """Write COUNT arenas: NNN/world.txt (the truth), NNN/map.txt (the map the robot is given),
     NNN/pairs.txt (starts and goals reachable on the truth) and worlds.json (how they were made)."""
-    from sims.generate import INDEX_FILE, Arena, NoArena, WorldSpec, write_world_set
+    from sims.generate.arena import Arena, NoArena, write_world_set
+    from sims.generate.files import INDEX_FILE
+    from sims.generate.spec import WorldSpec
 
     if out_dir.exists() and (not out_dir.is_dir() or any(out_dir.iterdir())):
         raise BadInput(f"{out_dir}: not an empty directory: a set goes into a new or empty one")

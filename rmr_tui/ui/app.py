@@ -72,11 +72,14 @@ class RmrApp(SupervisedApp):
         robot_label: str = "built-in simulator",
         exit_deadline_s: float | None = None,
         keymap: dict[str, str] | None = None,
+        prepare: Callable[[], None] | None = None,
     ) -> None:
         """``exit_deadline_s``: after a stop signal (``rmr_tui.exits``) the stop goes out at
         once; if the teardown then takes longer than this (a dead terminal can block it),
         SIGALRM ends the process, so it never lingers holding the robot's ports. Only the
-        command sets it: in a test it would end the test runner."""
+        command sets it: in a test it would end the test runner. ``prepare`` runs once the
+        first frame is on the screen and before the link opens (the planner's kernels: the
+        operator sees the console at once, the robot never waits for a compile)."""
         super().__init__()
         if frame_rate <= 0:
             raise ValueError("frame_rate must be positive")
@@ -89,6 +92,7 @@ class RmrApp(SupervisedApp):
         self._remove_signals: Callable[[], None] | None = None
         self.exit_deadline_s = exit_deadline_s
         self.keymap = keymap or {}  # binding id -> keys (rmr_tui.ui.keymap)
+        self.prepare = prepare
         self._shut_down = False
         self._frame_timer: Timer | None = None
         self.left_view = MAP  # shown at narrow widths; the zoom target when both are shown
@@ -123,8 +127,10 @@ class RmrApp(SupervisedApp):
     def on_mount(self) -> None:
         self._apply_layout()
         self._remove_signals = install_stop_signals(self._on_signal)
-        if self.runner is not None:
-            self.run_worker(self.runner(), name=LINK_WORKER, group=LINK_WORKER, exit_on_error=False)
+        if self.prepare is not None:
+            self.call_after_refresh(self._prepare_then_link)
+        else:
+            self._open_link()
         if self.keymap:
             self.set_keymap(self.keymap)
         self.refresh_frame()
@@ -132,6 +138,15 @@ class RmrApp(SupervisedApp):
         if not self.is_headless:
             self.set_interval(TERMINAL_WATCH_S, self._watch_terminal)
             self._stop_before_suspending()
+
+    def _prepare_then_link(self) -> None:
+        if self.prepare is not None:
+            self.prepare()
+        self._open_link()
+
+    def _open_link(self) -> None:
+        if self.runner is not None:
+            self.run_worker(self.runner(), name=LINK_WORKER, group=LINK_WORKER, exit_on_error=False)
 
     def on_unmount(self) -> None:
         if self._frame_timer is not None:

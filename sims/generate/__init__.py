@@ -6,13 +6,7 @@ Each arena is a course-format world (``world.txt``), the incomplete map the robo
 layout and its promises are in docs/map-formats.md ("Generated worlds"). Modules: ``spec``
 (the options and the numbers the promises use), ``shapes`` (polygons), ``layout`` (the
 walls), ``pairs``, ``missing`` (what the map lacks), ``files`` (the text) and ``arena``.
+
+Import the module you need (``sims.generate.arena`` and the rest): the package imports
+nothing itself, so that reading ``spec`` for the command line's defaults costs no planner.
 """
-
-from __future__ import annotations
-
-from sims.generate.arena import Arena, NoArena, arena_name, generate_arena, write_world_set
-from sims.generate.files import INDEX_FILE, MAP_FILE, PAIRS_FILE, WORLD_FILE
-from sims.generate.spec import WorldSpec
-
-__all__ = ["Arena", "NoArena", "WorldSpec", "arena_name", "generate_arena", "write_world_set", "WORLD_FILE",
-           "MAP_FILE", "PAIRS_FILE", "INDEX_FILE"]
