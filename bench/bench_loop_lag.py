@@ -44,6 +44,7 @@ GOALS = ((5.5, 6.5), (5.3, 1.0), (1.0, 6.0))  # long runs past the boxes the map
 
 
 PLAN_TIMES: list[tuple[float, float]] = []  # (request to result ms, plan_ms) of every plan
+FIRST_PLANS: list[int] = []  # the index in PLAN_TIMES of each run's first plan (on a cold cost field)
 
 
 class TimedPlanner(ThreadPlanner):
@@ -69,6 +70,7 @@ async def lag_probe(lags: list[float], stop: asyncio.Event) -> None:
 
 async def one_run(goal: tuple[float, float], lags: list[float]) -> dict[str, object]:
     process, base, lidar = await start_sim_process()
+    FIRST_PLANS.append(len(PLAN_TIMES))
     try:
         start = Pose(0.5, 0.5, 0.0)
         config = replace(BrainConfig(), start=start, map_resolution_m=0.01)
@@ -110,12 +112,16 @@ def main() -> None:
           f"max {max(ms):.1f} ms (target p99 <= 20, max <= 50)")
     losses = sum("link lost" in str(r["reason"]) for r in reports)
     print(f"runs that reported a link loss: {losses}")
-    if PLAN_TIMES:  # every plan: the first of each run and the replans
-        wall = [w for w, _ in PLAN_TIMES]
-        own = [p for _, p in PLAN_TIMES]
-        print(f"plans: {len(PLAN_TIMES)} ({len(reports)} first plans, the rest replans); request to result "
-              f"p50 {statistics.median(wall):.1f} ms, p99 {percentile(wall, 0.99):.1f} ms, max {max(wall):.1f} ms; "
-              f"plan_ms p50 {statistics.median(own):.1f}, p99 {percentile(own, 0.99):.1f} (target p99 <= 100 ms)")
+    replans = [t for i, t in enumerate(PLAN_TIMES) if i not in FIRST_PLANS]
+    if replans:
+        wall = [w for w, _ in replans]
+        own = [p for _, p in replans]
+        print(f"replans: {len(replans)}; request to result p50 {statistics.median(wall):.1f} ms, "
+              f"p99 {percentile(wall, 0.99):.1f} ms, max {max(wall):.1f} ms; plan_ms p50 {statistics.median(own):.1f}, "
+              f"p99 {percentile(own, 0.99):.1f} (target p99 <= 100 ms)")
+    firsts = [PLAN_TIMES[i][0] for i in FIRST_PLANS if i < len(PLAN_TIMES)]
+    if firsts:
+        print(f"first plans (the whole 1 cm cost field built): {', '.join(f'{w:.0f}' for w in firsts)} ms")
 
 if __name__ == "__main__":
     main()

@@ -7,9 +7,10 @@ smoothing, without the cost field (cached per grid version and printed apart).
 The comparison runs MCP_Geometric (a compiled Dijkstra; its steps cost length x the mean of
 the two cells' costs, as ours do) on the same cost grid (the traversal factor, lethal cells
 impassable) in the same process, interleaved with our plan() on the same pairs, for the
-arena (maps/arena.txt) and some worlds of maps/worlds/. Target: our time <= 0.25 x MCP's
-(find_costs + traceback; its constructor is printed apart) at every resolution. MCP is a
-bench-only dependency: ``pip install scikit-image`` (the section is skipped without it).
+arena (maps/arena.txt), some worlds of maps/worlds/ and a few generated arenas (their own
+pairs). Target: our time <= 0.25 x MCP's (find_costs + traceback; its constructor is printed
+apart) at every resolution. MCP is a bench-only dependency: ``pip install scikit-image``
+(the section is skipped without it).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from __future__ import annotations
 import argparse
 import statistics
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -32,6 +34,8 @@ from rmr_algos.floodfill import descend, wavefront  # noqa: E402
 from rmr_algos.grid import OccupancyGrid  # noqa: E402
 from rmr_algos.mapio import load_map  # noqa: E402
 from rmr_algos.planning import PlanConfig, costs, plan  # noqa: E402
+from sims.generate.arena import generate_arena  # noqa: E402
+from sims.generate.spec import WorldSpec  # noqa: E402
 
 RESOLUTIONS_M = (0.05, 0.02, 0.01)
 REPEATS = 5
@@ -47,6 +51,8 @@ ARENA_PAIRS = (
 WORLDS = ("corridor.txt", "u-trap.txt", "wall.txt", "door-open.txt", "passage-55.txt")
 PAIRS_PER_WORLD = 3
 PAIR_SEED = 0  # drawn pairs for the other worlds: fixed, and not a report seed
+GENERATED = 4  # generated arenas (6 x 8 m, walls joined to the outer wall, passages to 0.55 m)
+GENERATED_SEED = 501  # not a seed any evaluation set was made with
 MCP_HINT = "scikit-image is not installed: pip install scikit-image (a bench-only dependency)"
 
 Pair = tuple[tuple[float, float], tuple[float, float]]
@@ -151,6 +157,20 @@ def mcp_plan(mcp_class: Any, cost_grid: np.ndarray, start: tuple[int, int],
     return (t1 - t0) * 1e3, (t2 - t1) * 1e3, float(cumulative[goal])
 
 
+def generated_worlds(folder: Path) -> list[tuple[str, Path, list[Pair] | None]]:
+    """``GENERATED`` arenas of ``rmr-tui world generate`` (seed ``GENERATED_SEED``, none of the
+    evaluation seeds), each with its own reachable pairs (the first ``PAIRS_PER_WORLD``)."""
+    spec = WorldSpec(seed=GENERATED_SEED, count=GENERATED, missing=0)
+    worlds: list[tuple[str, Path, list[Pair] | None]] = []
+    for index in range(GENERATED):
+        arena = generate_arena(spec, index)
+        path = folder / f"{arena.name}.txt"
+        path.write_text(arena.world_text())
+        pairs = [((p.start[0], p.start[1]), p.goal) for p in arena.pairs[:PAIRS_PER_WORLD]]
+        worlds.append((f"gen-{arena.name}", path, pairs))
+    return worlds
+
+
 def versus_mcp() -> None:
     try:
         from skimage.graph import MCP_Geometric
@@ -163,13 +183,16 @@ def versus_mcp() -> None:
     print(f"  {'world':16s}{'res':>5s}{'pairs':>6s}{'ours ms':>9s}{'MCP ms':>9s}{'+init':>7s}"
           f"{'ratio':>7s}{'worst':>7s}{'cost ours/MCP':>15s}")
     overall: dict[float, list[float]] = {res: [] for res in RESOLUTIONS_M}
-    worlds = [("arena.txt", ARENA)] + [(name, ROOT / "maps" / "worlds" / name) for name in WORLDS]
-    for name, path in worlds:
+    worlds: list[tuple[str, Path, list[Pair] | None]] = [("arena.txt", ARENA, list(ARENA_PAIRS))]
+    worlds += [(name, ROOT / "maps" / "worlds" / name, None) for name in WORLDS]
+    scratch = tempfile.TemporaryDirectory()
+    worlds += generated_worlds(Path(scratch.name))
+    for name, path, given_pairs in worlds:
         for res in RESOLUTIONS_M:
             grid = load_map(path, resolution=res)
             field = costs(grid)
             cost_grid = np.where(field.lethal, -1.0, field.factor)  # negative: impassable
-            pairs = list(ARENA_PAIRS) if path == ARENA else drawn_pairs(grid, PAIRS_PER_WORLD)
+            pairs = given_pairs if given_pairs is not None else drawn_pairs(grid, PAIRS_PER_WORLD)
             ours, theirs, init, ratios, cost_ratios = [], [], [], [], []
             for start, goal in pairs:
                 cells = [tuple(int(v) for v in grid.world_to_cell(*p)) for p in (start, goal)]

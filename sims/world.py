@@ -22,13 +22,14 @@ from typing import Protocol
 
 import numpy as np
 
+from rmr_algos._jit import use_jit as _use_jit
 from rmr_algos.geometry import inside_polygon, polygon_area, polygon_edges
 from rmr_algos.grid import OccupancyGrid
 from rmr_algos.mapio import MapFormatError, detect_format, load_map, parse_polygon_world, read_text_file
 from rmr_algos.raster import rasterise_world
 
 __all__ = ["World", "SimWorld", "WorldFormatError", "parse_world", "load_world", "load_sim_world", "start_problem",
-           "cast_on_segments", "DEFAULT_WORLD"]
+           "cast_on_segments", "warm_up", "DEFAULT_WORLD"]
 
 MIN_POINTS = 2  # a 2-point polygon is a single wall segment
 MIN_FLOOR_M2 = 0.01  # an outer wall enclosing less than 10 x 10 cm is a mistake
@@ -150,13 +151,20 @@ class World:
         return rasterise_world(list(self.polygons), resolution)
 
 
-def cast_on_segments(segments: np.ndarray, x: float, y: float, directions: np.ndarray) -> np.ndarray:
+def cast_on_segments(segments: np.ndarray, x: float, y: float, directions: np.ndarray,
+                     *, use_jit: bool | None = None) -> np.ndarray:
     """Distance along each world-frame direction (rad) from ``(x, y)`` to the first segment hit;
     ``inf`` where a ray hits nothing.
 
     Solves ``origin + t * d = p1 + u * e`` for all rays and segments at once:
-    ``t = cross(p1 - o, e) / cross(d, e)``, ``u = cross(p1 - o, d) / cross(d, e)``.
+    ``t = cross(p1 - o, e) / cross(d, e)``, ``u = cross(p1 - o, d) / cross(d, e)``. ``use_jit``:
+    the compiled loop (``sims.ray_kernel``) or these numpy lines; None, the loop if numba is there.
     """
+    if _use_jit(use_jit):
+        from sims.ray_kernel import cast_kernel  # numba only once the simulator casts
+
+        return cast_kernel(np.ascontiguousarray(segments, dtype=np.float64), float(x), float(y),
+                           np.cos(directions), np.sin(directions), PARALLEL_EPS)
     dx = np.cos(directions)[:, None]
     dy = np.sin(directions)[:, None]
     px = (segments[:, 0] - x)[None, :]
@@ -174,6 +182,12 @@ def cast_on_segments(segments: np.ndarray, x: float, y: float, directions: np.nd
     t[(t <= 0.0) | (u < 0.0) | (u > 1.0)] = np.inf
     nearest: np.ndarray = t.min(axis=1)
     return nearest
+
+
+def warm_up() -> None:
+    """Load (or compile) the compiled cast now: a simulator serving in real time should not
+    spend its first scan on it."""
+    cast_on_segments(np.array([[1.0, -1.0, 1.0, 1.0]]), 0.0, 0.0, np.zeros(1))
 
 
 def parse_world(text: str, source: str = "<world>") -> World:

@@ -101,7 +101,7 @@ def console(
         system = wiring.simulated_system(simulator_world(world, pose, sim_like), pose, config, clock=MonotonicClock(),
                                          seed=seed, grid=grid, localiser=localiser, noise=preset(noise),
                                          persona=sim_like)
-        code = asyncio.run(_run_tui(lambda: _ready(system), "built-in simulator", keys))
+        code = asyncio.run(_run_tui(lambda: _ready(system), "built-in simulator", keys, simulated=True))
     else:
         ip = parse_ipv4(robot)
         ports = wiring.UdpPorts(base_port, lidar_port, local_base_port, local_lidar_port)
@@ -115,17 +115,26 @@ async def _ready(system: System) -> System:
     return system
 
 
-async def _run_tui(build: Callable[[], Awaitable[System]], label: str, keys: dict[str, str]) -> int:
+async def _run_tui(build: Callable[[], Awaitable[System]], label: str, keys: dict[str, str],
+                   simulated: bool = False) -> int:
     """Build the system inside the loop (UDP endpoints need one), run the app, always stop.
+    Once the first frame shows, and before the link opens, the compiled kernels load: the
+    planner's, and the built-in simulator's cast when it is ``simulated``.
 
     Returns the app's exit code: 0 after q, 1 after an uncaught error, 128 + N after signal N.
     """
     from rmr_algos.planning import warm_up
     from rmr_tui.ui.app import RmrApp
+    from sims.world import warm_up as warm_up_simulator
+
+    def prepare() -> None:
+        warm_up()
+        if simulated:
+            warm_up_simulator()
 
     system = await build()
     tui = RmrApp(system.session, runner=system.run, robot_label=label, exit_deadline_s=EXIT_DEADLINE_S, keymap=keys,
-                 prepare=warm_up)  # the planner's kernels loaded once the console shows, before the link opens
+                 prepare=prepare)
     try:
         system.session.start()
         await tui.run_async()

@@ -56,11 +56,13 @@ def sim(
     from sims.noise import preset
     from sims.server import SimServer, listening_message, serve
     from sims.simulator import Simulator
+    from sims.world import warm_up
 
     pose = parse_start(start)
     loaded = simulator_world(world, pose, like)
     if like == "course" and records is not None:
         raise BadInput("--records: the course simulator's scans have their own 1.3 degree steps")
+    warm_up()  # the compiled cast, before the first scan is due
     clock = MonotonicClock()
     simulator = Simulator(loaded, start=pose, scan_hz=scan_rate, records=records, seed=seed, start_time=clock.now(),
                           noise=preset(noise), persona=like, arc_formula=arc_formula)

@@ -48,9 +48,11 @@ class MessageLog(Static):
         super().__init__("", id=id)
         self.border_title = "Messages · e hides"
         self._key: tuple[int, float, int] | None = None
+        self._entries: tuple[LogEntry, ...] | None = None
         self._plain = ""
 
     def show(self, entries: tuple[LogEntry, ...]) -> bool:
+        self._entries = entries
         rows = max(1, self.content_size.height or self.size.height)
         last = entries[-1].time_s if entries else -1.0
         key = (len(entries), last, rows)
@@ -63,7 +65,11 @@ class MessageLog(Static):
         return True
 
     def on_resize(self) -> None:
+        """Shown before its size was known (one row, the newest message): fill it now, not
+        at the next frame."""
         self._key = None
+        if self._entries is not None:
+            self.show(self._entries)
 
     @property
     def text(self) -> str:

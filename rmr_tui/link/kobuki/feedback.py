@@ -194,6 +194,9 @@ _FEEDBACK: dict[int, _SubCodec] = {
 }
 
 
+_FEEDBACK_IN_ID_ORDER = sorted(_FEEDBACK.items())  # the order sub-payloads go on the wire
+
+
 def decode_feedback(data: bytes) -> Feedback:
     """Decode one feedback datagram; raise CodecError for anything malformed.
 
@@ -230,9 +233,5 @@ def encode_feedback(feedback: Feedback) -> bytes:
     Values are rounded to the nearest wire unit; unused bytes are zero; ``unknown_ids`` is
     not encoded (their content is unknown). CodecError when a value or the payload is too big.
     """
-    payload = b"".join(
-        sub(sub_id, codec.encode(getattr(feedback, codec.field)))
-        for sub_id, codec in sorted(_FEEDBACK.items())
-        if getattr(feedback, codec.field) is not None
-    )
-    return frame(payload)
+    present = ((sub_id, codec, getattr(feedback, codec.field)) for sub_id, codec in _FEEDBACK_IN_ID_ORDER)
+    return frame(b"".join(sub(sub_id, codec.encode(value)) for sub_id, codec, value in present if value is not None))
