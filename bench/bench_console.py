@@ -110,7 +110,7 @@ async def measure_size(columns: int, lines: int, seconds: float) -> None:
     sim.terminate()
     await sim.wait()
     warm = statistics.median(starts[1:])
-    print(f"  {columns:>3}x{lines:<3} {1000 * warm:6.0f} ms ({1000 * starts[0]:.0f} cold)"
+    print(f"  {columns:>3}x{lines:<3} start-up {1000 * warm:4.0f} ms ({1000 * starts[0]:.0f} cold)"
           f"  idle {100 * idle[0]:5.1f}% {idle[1]:6.1f} KiB/s"
           f"  driving {100 * driving[0]:5.1f}% {driving[1]:6.1f} KiB/s"
           f"  (simulator {100 * driving[2]:.1f}%)")
@@ -119,7 +119,7 @@ async def measure_size(columns: int, lines: int, seconds: float) -> None:
 async def measure_cpu(seconds: float, sizes: tuple[tuple[int, int], ...] = SIZES) -> None:
     print(f"TUI on `rmr-tui sim` over UDP (50 Hz feedback, 10 Hz scans of 360 records, mapping on), "
           f"CPU as a share of one core and bytes written to the terminal over {seconds:g} s:")
-    print("  size     start-up (warm, to the first whole frame)   idle                 driving")
+    print("  start-up: warm, to the first whole frame (cold: the first run)")
     for columns, lines in sizes:
         await measure_size(columns, lines, seconds)
 

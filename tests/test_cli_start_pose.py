@@ -21,7 +21,7 @@ def console_start(argv: list[str], monkeypatch: pytest.MonkeyPatch) -> Pose:
     """The pose the console's session starts with (the TUI itself is not started)."""
     seen: list[Pose] = []
 
-    async def no_tui(build: Callable[[], Awaitable[Any]], label: str, keys: dict[str, str], **_: Any) -> int:
+    async def no_tui(build: Callable[[], Awaitable[Any]], label: str, keys: dict[str, str], *_: Any, **__: Any) -> int:
         system = await build()
         seen.append(system.session.snapshot().pose)
         system.transport.close()

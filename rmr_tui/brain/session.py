@@ -126,6 +126,10 @@ class Session(MapIntents):
         """Switch latched <-> deadman; the target is zeroed and the ramp brings motion down."""
         return self._say(Result.ok(f"teleop: {self.parts.teleop.toggle_mode()} mode"))
 
+    def note(self, message: str) -> Result:
+        """A face's own news (a recording started or stopped) in the log, with the rest."""
+        return self._say(Result.ok(message))
+
     def acknowledge(self) -> Result:
         """Release a safety stop once no bumper, cliff or wheel-drop bit is set."""
         safety = self.parts.guard.safety

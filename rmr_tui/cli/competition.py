@@ -18,6 +18,7 @@ from rmr_tui.cli.app import app
 from rmr_tui.cli.options import (
     ARC_HELP,
     DEFAULT_START,
+    RECORD_HELP,
     SIM_LIKE_HELP,
     ArcChoice,
     BadInput,
@@ -63,6 +64,7 @@ def run_command(
                                   help="Run the built-in simulator in real time (over the in-process link)."),
     timeout: float = number(RUN_TIMEOUT),
     save_map: Path | None = typer.Option(None, help="Save the map built on the way (.txt, .yaml or .pgm)."),
+    record: Path | None = typer.Option(None, help=RECORD_HELP),
     robot: str | None = typer.Option(None, help="Drive a robot (or any simulator) over UDP in real time."),
     base_port: int = port(BASE_REMOTE_PORT, "The robot's base port."),
     lidar_port: int = port(LIDAR_REMOTE_PORT, "The robot's lidar port."),
@@ -94,10 +96,12 @@ def run_command(
         refuse_simulator_options(ctx, SIMULATOR_ONLY)
     if save_map is not None:
         check_save_target(save_map)  # before the run: a typo must not cost the map it builds
+    if record is not None and record.exists():
+        raise BadInput(f"--record {record}: already exists; a recording needs a new directory")
     config = navigation_config(planner, navigator, max_speed, arc_formula, own_map)
     run_plan = RunPlan(goals=goals, start=parse_start(start), map_path=map_path, world_path=world,
                        timeout_s=timeout, save_map=save_map, seed=seed, noise=noise,
-                       connect_timeout_s=connect_timeout, persona=sim_like)
+                       connect_timeout_s=connect_timeout, persona=sim_like, record=record)
     line = LiveLine(sys.stderr, PROGRESS_EVERY_S)  # on a terminal only: stdout stays the report
 
     def progress(snap: SessionSnapshot) -> None:

@@ -12,11 +12,13 @@ from typing import TYPE_CHECKING
 
 import typer
 
+from rmr_algos.lidar_model import DEFAULT_LIDAR, LidarModel
 from rmr_tui.brain.settings import DEADMAN_TIMEOUT, OWN_MAP, TELEOP_SPEED, TELEOP_TURN
 from rmr_tui.cli.app import app
 from rmr_tui.cli.options import (
     ARC_HELP,
     DEFAULT_START,
+    RECORD_HELP,
     SIM_LIKE_HELP,
     ArcChoice,
     BadInput,
@@ -39,6 +41,7 @@ from rmr_tui.link.udp import BASE_LOCAL_PORT, BASE_REMOTE_PORT, LIDAR_LOCAL_PORT
 from sims.world import DEFAULT_WORLD
 
 if TYPE_CHECKING:
+    from rmr_tui.record.control import RecordingControl
     from rmr_tui.wiring import System
 
 SIGNAL_CODES = 128  # an exit code from here on says a signal ended the console
@@ -74,6 +77,7 @@ def console(
     arc_formula: ArcChoice = typer.Option("auto", help=ARC_HELP),
     sim_like: Persona = typer.Option("robot", help=SIM_LIKE_HELP),
     own_map: bool | None = switch(OWN_MAP),
+    record: Path | None = typer.Option(None, help=RECORD_HELP + " ^r starts and stops one any time."),
     keymap: Path | None = typer.Option(None, help="Your own keys, a TOML file (default: keymap.toml in "
                                                   "~/.config/rmr-tui, when it is there)."),
     version: bool = typer.Option(False, "--version", is_eager=True, callback=_show_version,
@@ -95,19 +99,22 @@ def console(
     except KeymapError as error:
         raise BadInput(str(error)) from None
     config = teleop_config(odometry, teleop, deadman_timeout, max_speed, max_turn, arc_formula, own_map)
+    if record is not None and record.exists():
+        raise BadInput(f"--record {record}: already exists; a recording needs a new directory")
     pose = parse_start(start)
     grid, localiser = given_map(RunPlan(goals=(), start=pose, map_path=map_path), config)
     if robot is None:
         system = wiring.simulated_system(simulator_world(world, pose, sim_like), pose, config, clock=MonotonicClock(),
                                          seed=seed, grid=grid, localiser=localiser, noise=preset(noise),
                                          persona=sim_like)
-        code = asyncio.run(_run_tui(lambda: _ready(system), "built-in simulator", keys, simulated=True))
+        code = asyncio.run(_run_tui(lambda: _ready(system), "built-in simulator", keys, record, config.lidar,
+                                    simulated=True))
     else:
         ip = parse_ipv4(robot)
         ports = wiring.UdpPorts(base_port, lidar_port, local_base_port, local_lidar_port)
         config = replace(config, start=pose)  # the same frame as `run --robot`: goals mean the same
         code = asyncio.run(_run_tui(lambda: wiring.udp_system(ip, ports, config, grid=grid, localiser=localiser), ip,
-                                    keys))
+                                    keys, record, config.lidar))
     raise typer.Exit(code)
 
 
@@ -115,11 +122,23 @@ async def _ready(system: System) -> System:
     return system
 
 
+def recording_control(system: System, lidar: LidarModel) -> RecordingControl:
+    """``^r`` and ``--record``: recorders on this system's link (the true pose on the simulator)."""
+    from rmr_tui.record.control import RecordingControl
+    from rmr_tui.record.recorder import Recorder
+
+    sim = system.sim
+    truth = (lambda: sim.true_pose) if sim is not None else None
+    return RecordingControl(lambda directory: Recorder(directory, system.session, system.link, system.clock,
+                                                       lidar, true_pose=truth))
+
+
 async def _run_tui(build: Callable[[], Awaitable[System]], label: str, keys: dict[str, str],
-                   simulated: bool = False) -> int:
+                   record: Path | None = None, lidar: LidarModel = DEFAULT_LIDAR, simulated: bool = False) -> int:
     """Build the system inside the loop (UDP endpoints need one), run the app, always stop.
     Once the first frame shows, and before the link opens, the compiled kernels load: the
-    planner's, and the built-in simulator's cast when it is ``simulated``.
+    planner's, and the built-in simulator's cast when it is ``simulated``. A recording (``record``
+    or ``^r``) ends after the last stop, so the bag holds it.
 
     Returns the app's exit code: 0 after q, 1 after an uncaught error, 128 + N after signal N.
     """
@@ -133,14 +152,18 @@ async def _run_tui(build: Callable[[], Awaitable[System]], label: str, keys: dic
             warm_up_simulator()
 
     system = await build()
+    recording = recording_control(system, lidar)
     tui = RmrApp(system.session, runner=system.run, robot_label=label, exit_deadline_s=EXIT_DEADLINE_S, keymap=keys,
-                 prepare=prepare)
+                 prepare=prepare, recording=recording)
     try:
+        if record is not None:
+            system.session.note(recording.start(record))
         system.session.start()
         await tui.run_async()
     finally:
         system.session.shutdown()
         confirmed = await settle(system)
+        recording.stop()
         system.transport.close()
     code = tui.return_code or 0
     if code < SIGNAL_CODES:

@@ -27,7 +27,8 @@ if TYPE_CHECKING:
 
 __all__ = ["BadInput", "NoisePreset", "Persona", "number", "port", "parse_ipv4", "parse_start", "parse_point",
            "simulator_world", "refuse_simulator_options", "teleop_config", "navigation_config", "ARC_HELP",
-           "SIM_LIKE_HELP", "DEFAULT_START", "ArcChoice", "NavigatorKind", "OdometryMode", "PlannerName", "TeleopMode"]
+           "SIM_LIKE_HELP", "RECORD_HELP", "DEFAULT_START", "ArcChoice", "NavigatorKind", "OdometryMode",
+           "PlannerName", "TeleopMode"]
 
 NoisePreset = Literal["none", "default", "heavy"]  # sims.noise.PRESETS
 Persona = Literal["robot", "course"]  # sims.persona.PERSONA_NAMES
@@ -35,6 +36,8 @@ DEFAULT_START = "0.5,0.5,0"
 COMMAND_LINE = "COMMANDLINE"  # Click's ParameterSource for an option the user typed
 ARC_HELP = ("How arcs are sent: vendor (the real Kobuki's firmware), course (the course simulator's), "
             "or auto (course when the peer looks like the course simulator).")
+RECORD_HELP = ("Record everything as a ROS 2 bag (MCAP) in this new directory: the datagrams both ways, "
+               "/scan, /odom, /tf, /map, /plan, /goal_pose, /battery, /rmr/events.")
 SIM_LIKE_HELP = ("Who the built-in simulator pretends to be: robot (a lab Kobuki behind its bridge) or course "
                  "(the course's Qt simulator: 40 Hz, its arc formula, stops 20 cm from walls with no bumper).")
 

@@ -15,7 +15,7 @@ import math
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rmr_algos.grid import OccupancyGrid
 from rmr_algos.localisation import MapLocaliser
@@ -39,6 +39,9 @@ from sims.noise import preset
 from sims.persona import PersonaName
 from sims.world import DEFAULT_WORLD
 
+if TYPE_CHECKING:
+    from rmr_tui.record.recorder import Recorder
+
 Progress = Callable[[SessionSnapshot], None]  # told every look at the session (run's live line)
 SETTLE_S = 0.5  # feedback flows and the odometry zeroes before the run starts
 STEP_S = 0.05  # how often the headless loop looks at the session
@@ -60,6 +63,7 @@ class RunPlan:
     noise: str = "none"  # the simulator's noise preset
     connect_timeout_s: float = DEFAULT_CONNECT_TIMEOUT_S
     persona: PersonaName = "robot"  # who the built-in simulator pretends to be (sims.persona)
+    record: Path | None = None  # a new directory: the run recorded there as a ROS 2 bag
 
     @property
     def is_tour(self) -> bool:
@@ -91,6 +95,8 @@ class RunReport:
     arc_formula: dict[str, str | None] = field(default_factory=dict)  # formula and why
     link: dict[str, int] = field(default_factory=dict)  # bad (implausible among them) and foreign datagrams
     goal_moved_to: list[float] | None = None  # where the plan ended instead of the goal (see headless.arrival)
+    recorded: str | None = None  # the bag's directory
+    recording_failed: str = ""  # why the recording stopped early (the run went on)
 
     def to_json(self) -> str:
         return json.dumps({k: v for k, v in asdict(self).items() if v is not None})
@@ -110,6 +116,8 @@ class RunReport:
             lines.append("map saved: " + ", ".join(self.map_saved))
         if self.map_not_saved:
             lines.append(self.map_not_saved)
+        if self.recorded is not None:
+            lines.append(self.recording_failed or f"recorded: {self.recorded}")
         return "\n".join(lines)
 
 
@@ -127,6 +135,7 @@ def run_simulated(plan: RunPlan, config: BrainConfig, progress: Progress | None 
     grid, localiser = given_map(plan, config)
     system = simulated_system(plan.world_path, plan.start, config, seed=plan.seed, grid=grid,
                               localiser=localiser, noise=preset(plan.noise), persona=plan.persona)
+    recorder = start_recording(system, plan, config)
     system.session.start()
     system.step_virtual(SETTLE_S)
     started = system.clock.now()
@@ -135,7 +144,29 @@ def run_simulated(plan: RunPlan, config: BrainConfig, progress: Progress | None 
     seen = PathEnd()
     while _going(system, started, plan, seen, progress):
         system.step_virtual(STEP_S)
-    return _finish(system, plan, started, distance0, refused, seen)
+    report = _finish(system, plan, started, distance0, refused, seen)
+    return _recorded(report, recorder)
+
+
+def start_recording(system: System, plan: RunPlan, config: BrainConfig) -> Recorder | None:
+    """The run's recorder, before anything goes on the wire (BagError when its directory
+    cannot be a new bag: nothing has moved yet)."""
+    if plan.record is None:
+        return None
+    from rmr_tui.record.recorder import Recorder  # the MCAP writer only for a run that records
+
+    sim = system.sim
+    truth = (lambda: sim.true_pose) if sim is not None else None
+    return Recorder(plan.record, system.session, system.link, system.clock, config.lidar, true_pose=truth)
+
+
+def _recorded(report: RunReport, recorder: Recorder | None) -> RunReport:
+    """The bag closed (whole) and said in the report."""
+    if recorder is not None:
+        recorder.stop()
+        report.recorded = str(recorder.directory)
+        report.recording_failed = recorder.failed
+    return report
 
 
 async def run_on_robot(plan: RunPlan, config: BrainConfig, robot_ip: str, ports: UdpPorts,
@@ -146,7 +177,7 @@ async def run_on_robot(plan: RunPlan, config: BrainConfig, robot_ip: str, ports:
     grid, localiser = given_map(plan, config)
     warm_up()
     system = await udp_system(robot_ip, ports, config, MonotonicClock(), grid=grid, localiser=localiser)
-    return await _run_live(system, plan, progress)
+    return await _run_live(system, plan, config, progress)
 
 
 async def run_realtime(plan: RunPlan, config: BrainConfig, progress: Progress | None = None) -> RunReport:
@@ -155,11 +186,17 @@ async def run_realtime(plan: RunPlan, config: BrainConfig, progress: Progress | 
     warm_up()
     system = simulated_system(plan.world_path, plan.start, config, MonotonicClock(), seed=plan.seed, grid=grid,
                               localiser=localiser, noise=preset(plan.noise), persona=plan.persona)
-    return await _run_live(system, plan, progress)
+    return await _run_live(system, plan, config, progress)
 
 
-async def _run_live(system: System, plan: RunPlan, progress: Progress | None = None) -> RunReport:
+async def _run_live(system: System, plan: RunPlan, config: BrainConfig,
+                    progress: Progress | None = None) -> RunReport:
     """Connect, drive, report; a stop signal stops the robot at once and raises Interrupted."""
+    try:
+        recorder = start_recording(system, plan, config)
+    except OSError:  # BagError: the directory cannot be a new bag
+        system.transport.close()
+        raise
     runner = asyncio.ensure_future(system.run())
     main = asyncio.current_task()
     signalled: list[int] = []
@@ -190,6 +227,8 @@ async def _run_live(system: System, plan: RunPlan, progress: Progress | None = N
     finally:
         system.session.shutdown()
         confirmed = await wait_for_stop(system, STOP_CONFIRM_S)
+        if recorder is not None:
+            recorder.stop()  # the bag whole, with the stops and the robot seen still
         remove_signals()
         runner.cancel()
         await asyncio.gather(runner, return_exceptions=True)
@@ -197,6 +236,7 @@ async def _run_live(system: System, plan: RunPlan, progress: Progress | None = N
     if signalled:
         raise Interrupted(signalled[0], confirmed)
     assert report is not None
+    _recorded(report, recorder)
     report.stop_confirmed = confirmed
     if not confirmed:
         report.reason += f"; {UNCONFIRMED_STOP}"

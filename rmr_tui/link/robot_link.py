@@ -21,10 +21,10 @@ from rmr_tui.link.lidar import Scan, decode_scan
 from rmr_tui.link.peer import ArcChoice, ArcDecision, PeerIdentifier
 from rmr_tui.link.plausibility import FeedbackGate, Verdict
 from rmr_tui.link.stats import StatsView, StreamStats
-from rmr_tui.link.transport import Stream, Transport
+from rmr_tui.link.transport import Direction, Stream, Transport
 
 __all__ = [
-    "LinkListener", "LinkView", "RobotLink", "LIDAR_SUBSCRIBE",
+    "LinkListener", "LinkView", "RobotLink", "DatagramTap", "LIDAR_SUBSCRIBE",
     "FEEDBACK_TIMEOUT_S", "LIDAR_TIMEOUT_S", "RESUBSCRIBE_S",
 ]
 
@@ -62,6 +62,13 @@ class LinkView:
     implausible: int = 0  # of ``base.bad``: datagrams that decoded but could not be true
 
 
+class DatagramTap(Protocol):
+    """Sees every datagram as it crossed the wire (a recorder): those that came in after the
+    link and its listener have handled them, so the state they produced can be read."""
+
+    def datagram(self, stream: Stream, direction: Direction, data: bytes, t: float) -> None: ...
+
+
 class RobotLink:
     """Decodes a transport's datagrams, tracks link health and sends commands."""
 
@@ -92,6 +99,7 @@ class RobotLink:
         self.hails = 0
         self.gate = FeedbackGate()
         self.peer = PeerIdentifier(arc_formula)
+        self.tap: DatagramTap | None = None  # a recorder, while one records
         transport.attach(self)
 
     def set_listener(self, listener: LinkListener | None) -> None:
@@ -101,6 +109,11 @@ class RobotLink:
 
     def base_datagram(self, data: bytes) -> None:
         t = self.clock.now()
+        self._take_feedback(data, t)
+        if self.tap is not None:
+            self.tap.datagram("base", "in", bytes(data), t)
+
+    def _take_feedback(self, data: bytes, t: float) -> None:
         try:
             feedback = decode_feedback(data)
         except CodecError:
@@ -127,11 +140,13 @@ class RobotLink:
             scan = decode_scan(data)
         except CodecError:
             self.lidar.record_bad(t)
-            return
-        self.lidar.record_good(t)
-        self.latest_scan = scan
-        if self.listener is not None:
-            self.listener.on_scan(scan, t)
+        else:
+            self.lidar.record_good(t)
+            self.latest_scan = scan
+            if self.listener is not None:
+                self.listener.on_scan(scan, t)
+        if self.tap is not None:
+            self.tap.datagram("lidar", "in", bytes(data), t)
 
     def foreign_datagram(self, stream: Stream) -> None:
         (self.base if stream == "base" else self.lidar).record_foreign()
@@ -150,9 +165,12 @@ class RobotLink:
 
     def send(self, *commands: Command) -> None:
         """One command datagram (with the power-rail prefix) to the base."""
-        self.transport.send_base(encode_commands(*commands))
+        data = encode_commands(*commands)
+        self.transport.send_base(data)
         self.commands_sent += 1
         self._last_hail = self.clock.now()
+        if self.tap is not None:
+            self.tap.datagram("base", "out", data, self._last_hail)
 
     def hail(self) -> None:
         """A command that moves nothing (the power-rail prefix alone): the bridge answers
@@ -163,6 +181,8 @@ class RobotLink:
         """Send the lidar subscribe byte (the bridge then streams scans to us)."""
         self.transport.send_lidar(LIDAR_SUBSCRIBE)
         self._last_subscribe = self.clock.now()
+        if self.tap is not None:
+            self.tap.datagram("lidar", "out", bytes(LIDAR_SUBSCRIBE), self._last_subscribe)
 
     def tick(self, hail: bool = True) -> None:
         """Re-subscribe when no scan came for ``resubscribe_s`` (since a scan or a subscribe),

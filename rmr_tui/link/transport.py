@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import Literal, Protocol
 
 Stream = Literal["base", "lidar"]
+Direction = Literal["in", "out"]  # from the robot, to it
 
 
 class DatagramSink(Protocol):

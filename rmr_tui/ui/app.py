@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Awaitable, Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from textual import events
 from textual.app import ComposeResult
@@ -38,9 +38,13 @@ from rmr_tui.ui.map_view import MapView
 from rmr_tui.ui.message_log import MessageLog
 from rmr_tui.ui.panels import LinkPanel, PosePanel, StatusLine, TelemetryPanel
 from rmr_tui.ui.prompt import Prompt
+from rmr_tui.ui.recording import RecordingActions
 from rmr_tui.ui.scene import lidar_message, map_message, map_scene
 from rmr_tui.ui.supervision import LINK_WORKER, SupervisedApp
 from rmr_tui.ui.words import ViewState, key_words
+
+if TYPE_CHECKING:
+    from rmr_tui.record.control import RecordingControl
 
 DEFAULT_FRAME_RATE_HZ = 10.0
 TERMINAL_WATCH_S = 0.5  # how often the console checks that its terminal is still there
@@ -53,7 +57,7 @@ INTENTS = frozenset({  # the session's intents a key may trigger with action_int
 })
 
 
-class RmrApp(SupervisedApp):
+class RmrApp(RecordingActions, SupervisedApp):
     """Teleop and navigation console: map, lidar sweep, pose and navigation, telemetry, link
     health, status line, a prompt for goals and files, and the key bar."""
 
@@ -73,6 +77,7 @@ class RmrApp(SupervisedApp):
         exit_deadline_s: float | None = None,
         keymap: dict[str, str] | None = None,
         prepare: Callable[[], None] | None = None,
+        recording: RecordingControl | None = None,
     ) -> None:
         """``exit_deadline_s``: after a stop signal (``rmr_tui.exits``) the stop goes out at
         once; if the teardown then takes longer than this (a dead terminal can block it),
@@ -93,6 +98,7 @@ class RmrApp(SupervisedApp):
         self.exit_deadline_s = exit_deadline_s
         self.keymap = keymap or {}  # binding id -> keys (rmr_tui.ui.keymap)
         self.prepare = prepare
+        self.recording = recording  # ^r; None: this console cannot record
         self._shut_down = False
         self._frame_timer: Timer | None = None
         self.left_view = MAP  # shown at narrow widths; the zoom target when both are shown
@@ -173,6 +179,7 @@ class RmrApp(SupervisedApp):
         map_view.show(map_scene(snap), map_message(snap))
         for panel in panels:
             panel.show(snap)
+        self.show_recording(panels[2])
         log = self.query_one(MessageLog)
         if log.display:
             log.show(snap.log)

@@ -28,6 +28,7 @@ COMMANDS: tuple[tuple[str, str, str], ...] = (
     ("Follow the robot on or off", "keep the robot in view", "toggle_follow"),
     ("Teleop mode", "latched or dead-man", "intent('toggle_teleop_mode')"),
     ("Acknowledge the safety stop", "once the bumper, cliff or wheel drop cleared", "intent('acknowledge')"),
+    ("Record or stop recording", "a ROS 2 bag (MCAP) of everything, in a new directory", "toggle_recording"),
     ("Message log", "show or hide the last messages with their times", "toggle_log"),
     ("Help: every key", "every key, grouped, with what it does now", "help"),
     ("Quit", "stop the robot and leave", "quit"),

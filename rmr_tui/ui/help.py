@@ -57,6 +57,7 @@ EXPLAIN: dict[str, str] = {
     "view.follow": "keep the robot in view, or leave the view where it is",
     "view.switch": "show the map or the lidar sweep (side by side when wide: which one zooms)",
     "view.log": "show or hide the message log: the last messages with their times",
+    "app.record": "record everything as a ROS 2 bag in a new directory, or stop recording",
     "app.help": "this screen (Escape, ? or q closes it)",
     "app.quit": "stop the robot and quit",
     "app.quit_ctrl_c": "the same",

@@ -46,6 +46,7 @@ BINDINGS: list[BindingType] = [
     Binding("right_square_bracket", "zoom(1)", "Zoom in", key_display="]", show=False, id="view.zoom_in"),
     Binding("v", "switch_view", "Lidar", id="view.switch"),
     Binding("e", "toggle_log", "Log", id="view.log"),
+    Binding("ctrl+r", "toggle_recording", "Record", key_display="^r", show=False, id="app.record"),
     Binding("question_mark", "help", "Help", key_display="?", id="app.help"),
     Binding("q", "quit", "Quit", id="app.quit"),
     Binding("ctrl+c", "quit", "Quit", show=False, priority=True, id="app.quit_ctrl_c"),
@@ -62,5 +63,5 @@ GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("Map", ("map.toggle", "map.save", "map.open", "map.pose")),
     ("View", ("view.pan_left", "view.pan_down", "view.pan_up", "view.pan_right", "view.zoom_in",
               "view.zoom_out", "view.follow", "view.switch", "view.log")),
-    ("Console", ("app.help", "app.quit", "app.quit_ctrl_c")),
+    ("Console", ("app.record", "app.help", "app.quit", "app.quit_ctrl_c")),
 )
