@@ -19,6 +19,7 @@ from rmr_tui.brain.plan_service import InlinePlanner, PlanService, ThreadPlanner
 from rmr_tui.brain.session import Session
 from rmr_tui.clock import Clock, MonotonicClock, VirtualClock
 from rmr_tui.link.inproc import InProcessTransport
+from rmr_tui.link.replay import ReplayTransport
 from rmr_tui.link.robot_link import RobotLink
 from rmr_tui.link.transport import Transport
 from rmr_tui.link.udp import BASE_LOCAL_PORT, BASE_REMOTE_PORT, LIDAR_LOCAL_PORT, LIDAR_REMOTE_PORT, open_udp
@@ -139,6 +140,13 @@ async def udp_system(
         lidar_local_port=ports.lidar_local,
     )
     return _assemble(transport, clock, config, None, grid, localiser)
+
+
+def replay_system(source: str, config: BrainConfig = BrainConfig(), start_s: float = 0.0) -> System:
+    """A session fed from a recording (``rmr_tui.headless.replay``) on a virtual clock set to
+    each datagram's recorded time; what it sends goes nowhere."""
+    clock = VirtualClock(start_s)
+    return _assemble(ReplayTransport(source), clock, config, None, None, None)
 
 
 def _assemble(

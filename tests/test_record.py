@@ -196,4 +196,17 @@ def test_the_message_definitions_are_ros_2s_own() -> None:
             assert text == store.generate_msgdef(msgtype, ros_version=2)[0], msgtype
     own = MSGDEFS[DATAGRAM].split("=" * 80)[0]
     fields = get_types_from_msg(own, DATAGRAM)[DATAGRAM][1]
-    assert [name for name, _ in fields] == ["stamp", "stream", "direction", "data"]
+    assert [name for name, _ in fields] == ["stamp", "stream", "direction", "data", "session_s"]
+
+
+def test_trials_record_one_bag_per_trial(tmp_path, capsys) -> None:
+    folder = tmp_path / "trials"
+    assert run(["trials", "--random", "2", "--seeds", "2", "--noise", "none", "--workers", "1",
+                "--record", str(folder), "--json"]) == 0
+    runs = json.loads(capsys.readouterr().out)["runs"]
+    bags = sorted(p.name for p in folder.iterdir())
+    assert bags == ["pair-000-seed-0", "pair-000-seed-1", "pair-001-seed-0", "pair-001-seed-1"]
+    assert sorted(Path(r["recorded"]).name for r in runs) == bags
+    for name in bags:
+        assert len(read_bag(folder / name)["/odom"]) > 10
+    assert run(["trials", "--random", "1", "--seeds", "1", "--record", str(folder)]) == 2  # it exists now

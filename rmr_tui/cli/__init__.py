@@ -11,7 +11,7 @@ import sys
 import typer
 
 from rmr_algos.mapio import MapFormatError
-from rmr_tui.cli import competition, console, maps, robot, worlds  # noqa: F401 - they register the commands
+from rmr_tui.cli import competition, console, maps, replay, robot, worlds  # noqa: F401 - they register the commands
 from rmr_tui.cli.app import app
 from rmr_tui.cli.options import BadInput
 from rmr_tui.exits import Interrupted

@@ -139,6 +139,8 @@ def trials(
     workers: int = typer.Option(0, min=0, max=64, help="Processes (default: one per core)."),
     scheduler: str | None = typer.Option(None, help="Run on a Dask cluster instead: tcp://HOST:PORT of its scheduler."),
     pair_seed: int = typer.Option(0, min=0, help="Seed for --random pairs."),
+    record: Path | None = typer.Option(None, help="Record each trial as a ROS 2 bag DIR/pair-NNN-seed-S "
+                                                  "(DIR must be new)."),
     own_map: bool | None = switch(OWN_MAP),
     json_output: bool = typer.Option(False, "--json", help="Print one JSON object (the table goes to stderr)."),
 ) -> None:
@@ -179,6 +181,10 @@ def trials(
         todo = t.make_trials(chosen, seeds, base, config)
         shortest = t.shortest_paths(truth, chosen)
         settings.update(world=str(world), map=str(map_path) if map_path else None, pairs=len(chosen))
+    if record is not None:
+        if record.exists():
+            raise BadInput(f"--record {record}: already exists; the recordings need a new directory")
+        todo = t.recorded(todo, record)
     results = _run_with_progress(t, todo, workers, scheduler)
     out = Console(stderr=True) if json_output else Console(highlight=False)
     if not out.is_terminal:

@@ -183,6 +183,12 @@ def arena_trials(arenas: list[Arena], seeds: int, base: RunPlan, config: BrainCo
     return trials
 
 
+def recorded(trials: list[Trial], folder: Path) -> list[Trial]:
+    """The same trials, each recorded as a bag ``folder/pair-NNN-seed-S`` (``--record``)."""
+    return [replace(trial, plan=replace(trial.plan, record=folder / f"pair-{trial.pair_index:03d}-seed-{trial.seed}"))
+            for trial in trials]
+
+
 def _run_trial(trial: Trial) -> tuple[int, int, RunReport]:
     return trial.pair_index, trial.seed, run_simulated(trial.plan, trial.config)
 

@@ -149,10 +149,11 @@ FIELDS: dict[str, str] = {
         'string data\n'
     ),
     "rmr_tui/Datagram": (
-        "builtin_interfaces/Time stamp  # when it arrived (in) or left (out), on the session's clock\n"
+        'builtin_interfaces/Time stamp  # when it arrived (in) or left (out)\n'
         'string stream  # base or lidar\n'
         'string direction  # in: from the robot; out: to it\n'
         'uint8[] data  # the bytes, exactly\n'
+        "float64 session_s  # the same moment on the session's own clock: what a replay runs on\n"
     ),
 }
 

@@ -101,7 +101,8 @@ class Recorder:
         ns = self._ns(t)
         stamp = _stamp(ns)
         self.bag.write("/rmr/datagrams", DATAGRAM,
-                       {"stamp": stamp, "stream": stream, "direction": direction, "data": data}, ns)
+                       {"stamp": stamp, "stream": stream, "direction": direction, "data": data,
+                        "session_s": t}, ns)
         if direction == "out":
             return
         snap = self.session.snapshot()
