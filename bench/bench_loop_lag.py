@@ -11,7 +11,10 @@ Each plan is timed from its request to its result arriving on the event loop (th
 grid, the cost field when the map changed, the search, the smoothing, the hand-back), and by
 its own ``plan_ms`` (search and smoothing).
 
-    .venv/bin/python bench/bench_loop_lag.py [--inline] [--runs 3]
+    .venv/bin/python bench/bench_loop_lag.py [--inline] [--runs 3] [--record]
+
+With ``--record`` each run is also recorded as a ROS 2 bag (in a temporary directory): the
+writes are synchronous on the event loop, and this shows what they cost it.
 
 Targets: event-loop lag p99 <= 20 ms, max <= 50 ms, and no link loss (issue 7); a replan
 within a scan period, 100 ms, at p99 (issue 11).
@@ -23,6 +26,7 @@ import argparse
 import asyncio
 import statistics
 import sys
+import tempfile
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -68,13 +72,14 @@ async def lag_probe(lags: list[float], stop: asyncio.Event) -> None:
         lags.append(time.perf_counter() - t0 - PROBE_PERIOD_S)
 
 
-async def one_run(goal: tuple[float, float], lags: list[float]) -> dict[str, object]:
+async def one_run(goal: tuple[float, float], lags: list[float], record: Path | None = None) -> dict[str, object]:
     process, base, lidar = await start_sim_process()
     FIRST_PLANS.append(len(PLAN_TIMES))
     try:
         start = Pose(0.5, 0.5, 0.0)
         config = replace(BrainConfig(), start=start, map_resolution_m=0.01)
-        plan = RunPlan(goals=(goal,), start=start, map_path=MAPS / "arena-incomplete.txt", timeout_s=60.0)
+        plan = RunPlan(goals=(goal,), start=start, map_path=MAPS / "arena-incomplete.txt", timeout_s=60.0,
+                       record=record)
         stop = asyncio.Event()
         probe = asyncio.ensure_future(lag_probe(lags, stop))
         report = await run_on_robot(plan, config, "127.0.0.1", wiring.UdpPorts(base, lidar, 0, 0))
@@ -95,15 +100,18 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--inline", action="store_true", help="plan on the event loop (the old way)")
     parser.add_argument("--runs", type=int, default=len(GOALS))
+    parser.add_argument("--record", action="store_true", help="record each run as a bag (in a temporary directory)")
     args = parser.parse_args()
     if args.inline:
         wiring.ThreadPlanner = InlinePlanner  # type: ignore[misc, assignment]
     else:
         wiring.ThreadPlanner = TimedPlanner  # type: ignore[misc]
     lags: list[float] = []
-    reports = [asyncio.run(one_run(GOALS[i % len(GOALS)], lags)) for i in range(args.runs)]
+    scratch = tempfile.TemporaryDirectory()
+    reports = [asyncio.run(one_run(GOALS[i % len(GOALS)], lags, Path(scratch.name) / f"run-{i}" if args.record
+                                   else None)) for i in range(args.runs)]
     ms = [1000.0 * lag for lag in lags]
-    where = "on the event loop" if args.inline else "on a worker thread"
+    where = ("on the event loop" if args.inline else "on a worker thread") + (", recording" if args.record else "")
     print(f"plans {where}; {len(reports)} goal runs on a 1 cm map over UDP, {len(ms)} lag samples")
     for report in reports:
         print(f"  reached={report['reached']} time {report['time_s']} s, replans {report['replans']}: "

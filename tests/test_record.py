@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from rosbags.highlevel import AnyReader
 
 from rmr_tui.brain.config import BrainConfig
@@ -210,3 +212,30 @@ def test_trials_record_one_bag_per_trial(tmp_path, capsys) -> None:
     for name in bags:
         assert len(read_bag(folder / name)["/odom"]) > 10
     assert run(["trials", "--random", "1", "--seeds", "1", "--record", str(folder)]) == 2  # it exists now
+
+
+@settings(max_examples=40, deadline=None)
+@given(rows=st.integers(1, 40), cols=st.integers(1, 40), frame=st.text("abcxyz_/", min_size=0, max_size=9),
+       seed=st.integers(0, 1000))
+def test_the_map_encoder_writes_the_bytes_ros_would(rows, cols, frame, seed) -> None:
+    """record.cdr's OccupancyGrid (one copy of the cells) against mcap-ros2-support's general
+    encoder, and read back by rosbags' CDR reader."""
+    from mcap_ros2._dynamic import serialize_dynamic
+    from rosbags.typesys import Stores, get_typestore
+
+    from rmr_tui.record.cdr import encode_occupancy_grid
+    from rmr_tui.record.msgdefs import MSGDEFS
+
+    rng = np.random.default_rng(seed)
+    cells = rng.integers(-1, 101, size=rows * cols).astype(np.int8)
+    stamp = {"sec": int(rng.integers(0, 2**31)), "nanosec": int(rng.integers(0, 10**9))}
+    pose = {"position": {"x": float(rng.normal()), "y": float(rng.normal()), "z": 0.0},
+            "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}}
+    message = {"header": {"stamp": stamp, "frame_id": frame},
+               "info": {"map_load_time": stamp, "resolution": 0.05, "width": cols, "height": rows, "origin": pose}}
+    general = serialize_dynamic("nav_msgs/msg/OccupancyGrid", MSGDEFS["nav_msgs/msg/OccupancyGrid"])
+    ours = encode_occupancy_grid({**message, "data": cells})
+    assert ours == general["nav_msgs/msg/OccupancyGrid"]({**message, "data": cells.tolist()})
+    back = get_typestore(Stores.ROS2_HUMBLE).deserialize_cdr(ours, "nav_msgs/msg/OccupancyGrid")
+    assert back.header.frame_id == frame and (back.info.width, back.info.height) == (cols, rows)
+    assert np.array_equal(back.data, cells)

@@ -26,14 +26,30 @@ import yaml
 from mcap.records import Schema
 from mcap_ros2.writer import Writer
 
+from rmr_tui.record.cdr import encode_occupancy_grid
 from rmr_tui.record.msgdefs import MSGDEFS
 
 __all__ = ["BagWriter", "BagError", "METADATA_FILE", "ROSBAG2_VERSION", "SPLIT_EVERY_S"]
+
+FAST_ENCODERS = {"nav_msgs/msg/OccupancyGrid": encode_occupancy_grid}  # see cdr
 
 METADATA_FILE = "metadata.yaml"
 ROSBAG2_VERSION = 5  # ROS 2 Humble's metadata layout (rosbags and later ROS 2 read it too)
 SPLIT_EVERY_S = 10.0  # a killed process loses at most the last this much
 NS_PER_S = 1_000_000_000
+
+
+class _Writer(Writer):
+    """mcap-ros2-support's writer, with our encoder for the types whose arrays are large: its
+    encoders are kept per schema (``_encoders``, filled on first use), so ours is put there
+    when the schema is registered (mcap-ros2-support is pinned below 0.7 for it)."""
+
+    def register_msgdef(self, datatype: str, msgdef_text: str) -> Schema:
+        schema = super().register_msgdef(datatype, msgdef_text)
+        fast = FAST_ENCODERS.get(datatype)
+        if fast is not None:
+            self._encoders[schema.id] = fast
+        return schema
 
 
 class BagError(OSError):
@@ -136,7 +152,7 @@ class BagWriter:
     def _begin_file(self) -> None:
         self._current = _File(f"{self.directory.name}_{len(self._done)}.mcap")
         self._file = open(self.directory / self._current.name, "wb")  # noqa: SIM115 - closed by _finish_file
-        self._writer = Writer(self._file)
+        self._writer = _Writer(self._file)
         self._schemas = {}
 
     def _finish_file(self) -> None:

@@ -230,4 +230,4 @@ def _occupancy(stamp: dict[str, int], snap: SessionSnapshot) -> dict[str, Any]:
     return {"header": _header(stamp, MAP),
             "info": {"map_load_time": stamp, "resolution": grid.resolution, "width": cols, "height": rows,
                      "origin": _pose(Pose(grid.origin_x, grid.origin_y, 0.0))},
-            "data": data.reshape(-1).tolist()}
+            "data": data.reshape(-1)}  # an array: record.cdr writes it in one copy
