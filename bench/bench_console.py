@@ -23,7 +23,6 @@ import argparse
 import asyncio
 import os
 import random
-import socket
 import statistics
 import sys
 import time
@@ -33,6 +32,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from tests.fake_bridge import FakeBridge  # noqa: E402
 from tests.terminal import Terminal  # noqa: E402
+from tests.udp_relay import start_sim_process, stop_process  # noqa: E402
 
 CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
 LATENCY_SAMPLES = 40
@@ -43,12 +43,6 @@ def cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / CLOCK_TICKS  # utime + stime
 
 
-def free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 SIZES = ((80, 24), (120, 40), (200, 60))
 FIRST_FRAME_MARK = b" Quit"  # the key bar's last word: the first frame is drawn whole
 START_RUNS = 3  # start-up is timed this many times per size; the first (cold caches) is dropped
@@ -56,13 +50,7 @@ START_RUNS = 3  # start-up is timed this many times per size; the first (cold ca
 
 async def serve_simulator() -> tuple[asyncio.subprocess.Process, list[str]]:
     """`rmr-tui sim` on free ports, and the console's arguments to reach it."""
-    base, lidar = free_port(), free_port()
-    sim = await asyncio.create_subprocess_exec(
-        sys.executable, "-m", "rmr_tui", "sim", "--robot-port", str(base), "--lidar-port", str(lidar),
-        stdout=asyncio.subprocess.PIPE,
-    )
-    assert sim.stdout is not None
-    await sim.stdout.readline()  # the banner: it listens
+    sim, base, lidar = await start_sim_process()
     return sim, ["--robot", "127.0.0.1", "--base-port", str(base), "--lidar-port", str(lidar),
                  "--local-base-port", "0", "--local-lidar-port", "0"]
 
@@ -107,8 +95,7 @@ async def measure_size(columns: int, lines: int, seconds: float) -> None:
         console.type(b" q")
         assert console.process is not None
         await asyncio.wait_for(console.process.wait(), 10)
-    sim.terminate()
-    await sim.wait()
+    await stop_process(sim)
     warm = statistics.median(starts[1:])
     print(f"  {columns:>3}x{lines:<3} start-up {1000 * warm:4.0f} ms ({1000 * starts[0]:.0f} cold)"
           f"  idle {100 * idle[0]:5.1f}% {idle[1]:6.1f} KiB/s"

@@ -16,7 +16,7 @@ import numpy as np
 
 from rmr_algos._jit import jit
 
-__all__ = ["segment_fits", "arc_fits"]
+__all__ = ["segment_fits", "arc_fits", "strip_hits"]
 
 
 @jit

@@ -346,5 +346,6 @@ def warm_up() -> None:
     # The regulator's and the strip watch's clearance kernels, first called while driving.
     robot = RobotInField(cost_field(grid), 0.01)
     robot.arc_fits(Pose(0.15, 0.15, 0.0), 0.1, 0.1, 0.5)
+    robot.fits((0.15, 0.15), (0.6, 0.4))  # its own entry: loading arc_fits from the cache does not load it
     hits_in_strip(Pose(0.15, 0.15, 0.0), np.array([[0.3, 0.15], [0.3, 0.5]]), 0.01, 0.2, 0.5)
     hits_in_strip(Pose(0.15, 0.15, 0.0), np.array([[0.3, 0.15]]), 0.01, 0.2)

@@ -187,7 +187,9 @@ def cast_on_segments(segments: np.ndarray, x: float, y: float, directions: np.nd
 def warm_up() -> None:
     """Load (or compile) the compiled cast now: a simulator serving in real time should not
     spend its first scan on it."""
-    cast_on_segments(np.array([[1.0, -1.0, 1.0, 1.0]]), 0.0, 0.0, np.zeros(1))
+    segments = np.array([[1.0, -1.0, 1.0, 1.0]])
+    segments.setflags(write=False)  # as a World's are: numba compiles read-only arrays apart
+    cast_on_segments(segments, 0.0, 0.0, np.zeros(1))
 
 
 def parse_world(text: str, source: str = "<world>") -> World:

@@ -76,3 +76,23 @@ def test_the_strip_counts_the_hits_the_numpy_version_counts(seed, theta, radius,
     pose = Pose(float(rng.uniform(-0.2, 0.2)), float(rng.uniform(-0.2, 0.2)), theta)
     compiled = hits_in_strip(pose, hits, radius, reach, curvature, at_goal, use_jit=True)
     assert compiled == hits_in_strip(pose, hits, radius, reach, curvature, at_goal, use_jit=False)
+
+
+def test_warm_up_loads_every_kernel_a_run_calls() -> None:
+    """After the warm-ups nothing compiles (or loads) while a robot drives: the kernels' compiled
+    signatures are the same before and after a run."""
+    from rmr_algos import fit_kernels
+    from rmr_algos.odometry import Pose as StartPose
+    from rmr_algos.planning import warm_up
+    from rmr_tui.brain.config import BrainConfig
+    from rmr_tui.headless.run import RunPlan, run_simulated
+    from sims import ray_kernel
+    from sims.world import warm_up as warm_up_simulator
+
+    warm_up()
+    warm_up_simulator()
+    kernels = (fit_kernels.segment_fits, fit_kernels.arc_fits, fit_kernels.strip_hits, ray_kernel.cast_kernel)
+    before = [len(k.signatures) for k in kernels]
+    assert all(before)
+    run_simulated(RunPlan(goals=((2.5, 0.6),), start=StartPose(0.5, 0.5, 0.0)), BrainConfig())
+    assert [len(k.signatures) for k in kernels] == before

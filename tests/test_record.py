@@ -160,15 +160,18 @@ def test_ctrl_r_records_in_the_console_and_says_where(tmp_path, monkeypatch) -> 
         control.folder = tmp_path
         app = RmrApp(system.session, recording=control)
         async with app.run_test(size=SIZE) as pilot:
+            await settle(pilot, system, 0.1)
+            before = str(app.query_one(LinkPanel).border_title)
+            assert "built-in simulator" in before  # the robot's label, which the REC title keeps
             await pilot.press("ctrl+r")
             await settle(pilot, system, 1.0)
             assert control.recording
-            assert "REC rmr-tui-" in str(app.query_one(LinkPanel).border_title)
+            assert str(app.query_one(LinkPanel).border_title).startswith(f"{before} · REC rmr-tui-")
             await pilot.press("ctrl+r")
             await settle(pilot, system, 0.2)
             assert not control.recording
             assert "recorded" in system.session.snapshot().log[-1].text
-            assert str(app.query_one(LinkPanel).border_title) == "Link"
+            assert str(app.query_one(LinkPanel).border_title) == before
 
     asyncio.run(scenario())
     bags = list(tmp_path.glob("rmr-tui-*"))
@@ -239,3 +242,22 @@ def test_the_map_encoder_writes_the_bytes_ros_would(rows, cols, frame, seed) -> 
     back = get_typestore(Stores.ROS2_HUMBLE).deserialize_cdr(ours, "nav_msgs/msg/OccupancyGrid")
     assert back.header.frame_id == frame and (back.info.width, back.info.height) == (cols, rows)
     assert np.array_equal(back.data, cells)
+
+
+def test_events_keep_coming_once_the_log_is_full_and_a_bad_datagram_derives_nothing(tmp_path) -> None:
+    system = started()
+    for i in range(600):  # more than the log keeps
+        system.session.note(f"old {i}")
+    recorder = Recorder(tmp_path / "full", system.session, system.link, system.clock, BrainConfig().lidar)
+    system.step_virtual(0.2)
+    for i in range(3):
+        system.session.note(f"new {i}")
+        system.step_virtual(0.1)
+    system.link.lidar_datagram(b"\x00\x01")  # garbage on the lidar port
+    recorder.stop()
+    messages = read_bag(tmp_path / "full")
+    texts = [json.loads(m.data)["text"] for _, m in messages["/rmr/events"]]
+    assert texts == ["new 0", "new 1", "new 2"]  # the old log is not this bag's
+    lidar_in = [m for _, m in messages["/rmr/datagrams"] if m.stream == "lidar" and m.direction == "in"]
+    assert bytes(lidar_in[-1].data) == b"\x00\x01"  # recorded as it came ...
+    assert len(messages["/scan"]) == len(lidar_in) - 1  # ... but no scan made of it

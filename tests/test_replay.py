@@ -51,7 +51,9 @@ def test_another_odometry_on_the_same_recording_gives_another_answer(noisy_run, 
     folder, ran = noisy_run
     assert run(["replay", str(folder / "bag"), "--headless", "--odometry", "encoder", "--json"]) == 0
     encoder = json.loads(capsys.readouterr().out)
-    assert encoder["final_pose"] != ran["final_pose"]
+    apart = ((encoder["final_pose"][0] - ran["final_pose"][0]) ** 2
+             + (encoder["final_pose"][1] - ran["final_pose"][1]) ** 2) ** 0.5
+    assert apart > 0.02  # centimetres apart, not a rounding: the datagrams were read another way
     assert encoder["feedback"] > 600
 
 

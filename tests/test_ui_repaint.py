@@ -82,8 +82,10 @@ def test_the_map_repaints_only_the_rows_a_moved_hit_changes() -> None:
             assert not view.show(scene)  # nothing new: no repaint at all
             assert view.show(replace(scene, hits=np.array([[1.0, 1.6]])))
             assert len(calls) == 1 and calls[0], "the rows, not the whole widget"
-            rows = sum(region.height for region in calls[0])
-            assert 1 <= rows <= 2 < view.size.height
+            rows = {region.y + k for region in calls[0] for k in range(region.height)}
+            was, now = (view.transform.to_cell(1.0, y) for y in (1.5, 1.6))
+            assert was is not None and now is not None
+            assert now[1] in rows and rows <= {was[1], now[1]} and len(rows) < view.size.height
             assert all(region.width == view.size.width for region in calls[0])
 
     asyncio.run(run())
@@ -104,6 +106,8 @@ def test_a_standing_robot_repaints_neither_view_nor_the_pose_panel() -> None:
                 await settle(pilot, system, 0.2)
             whole = [sum(1 for regions in c if not regions) for c in calls]
             assert whole == [0, 0, 0], f"whole-widget repaints of map, lidar, pose: {whole}"
+            rows = [sum(region.height for regions in c for region in regions) for c in calls]
+            assert rows == [0, 0, 0], f"rows repainted in map, lidar, pose: {rows}"
 
     asyncio.run(run())
 

@@ -82,10 +82,10 @@ def replay_headless(directory: Path, config: BrainConfig = BrainConfig(), save_m
             clock.set(next_tick + TICK_PERIOD_S)
             next_tick = _tick(session, next_tick, clock.now())
         clock.set(max(datagram.session_s, clock.now()))
-        next_tick = _tick(session, next_tick, clock.now())
         if datagram.direction == "in":
             counts[datagram.stream] += 1
             transport.deliver(datagram.stream, datagram.data)
+        next_tick = _tick(session, next_tick, clock.now())  # after the pump, as step_virtual
     session.shutdown()
     snap = session.snapshot()
     pose = snap.pose

@@ -38,6 +38,7 @@ from rmr_tui.wiring import System, UdpPorts, simulated_system, udp_system
 from sims.noise import preset
 from sims.persona import PersonaName
 from sims.world import DEFAULT_WORLD
+from sims.world import warm_up as warm_up_simulator
 
 if TYPE_CHECKING:
     from rmr_tui.record.recorder import Recorder
@@ -136,15 +137,19 @@ def run_simulated(plan: RunPlan, config: BrainConfig, progress: Progress | None 
     system = simulated_system(plan.world_path, plan.start, config, seed=plan.seed, grid=grid,
                               localiser=localiser, noise=preset(plan.noise), persona=plan.persona)
     recorder = start_recording(system, plan, config)
-    system.session.start()
-    system.step_virtual(SETTLE_S)
-    started = system.clock.now()
-    distance0 = system.session.snapshot().distance_m
-    refused = _begin(system, plan)
-    seen = PathEnd()
-    while _going(system, started, plan, seen, progress):
-        system.step_virtual(STEP_S)
-    report = _finish(system, plan, started, distance0, refused, seen)
+    try:
+        system.session.start()
+        system.step_virtual(SETTLE_S)
+        started = system.clock.now()
+        distance0 = system.session.snapshot().distance_m
+        refused = _begin(system, plan)
+        seen = PathEnd()
+        while _going(system, started, plan, seen, progress):
+            system.step_virtual(STEP_S)
+        report = _finish(system, plan, started, distance0, refused, seen)
+    finally:
+        if recorder is not None:
+            recorder.stop()  # a fault too ends the bag whole (BrainFault goes on up)
     return _recorded(report, recorder)
 
 
@@ -184,6 +189,7 @@ async def run_realtime(plan: RunPlan, config: BrainConfig, progress: Progress | 
     """The run on the built-in simulator, in real time (to watch it, or to time it)."""
     grid, localiser = given_map(plan, config)
     warm_up()
+    warm_up_simulator()
     system = simulated_system(plan.world_path, plan.start, config, MonotonicClock(), seed=plan.seed, grid=grid,
                               localiser=localiser, noise=preset(plan.noise), persona=plan.persona)
     return await _run_live(system, plan, config, progress)

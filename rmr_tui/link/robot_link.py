@@ -64,9 +64,10 @@ class LinkView:
 
 class DatagramTap(Protocol):
     """Sees every datagram as it crossed the wire (a recorder): those that came in after the
-    link and its listener have handled them, so the state they produced can be read."""
+    link and its listener have handled them, so the state they produced can be read;
+    ``taken`` says whether the link took it (decoded and plausible) or counted it bad."""
 
-    def datagram(self, stream: Stream, direction: Direction, data: bytes, t: float) -> None: ...
+    def datagram(self, stream: Stream, direction: Direction, data: bytes, t: float, taken: bool) -> None: ...
 
 
 class RobotLink:
@@ -109,23 +110,23 @@ class RobotLink:
 
     def base_datagram(self, data: bytes) -> None:
         t = self.clock.now()
-        self._take_feedback(data, t)
+        taken = self._take_feedback(data, t)
         if self.tap is not None:
-            self.tap.datagram("base", "in", bytes(data), t)
+            self.tap.datagram("base", "in", bytes(data), t, taken)
 
-    def _take_feedback(self, data: bytes, t: float) -> None:
+    def _take_feedback(self, data: bytes, t: float) -> bool:
         try:
             feedback = decode_feedback(data)
         except CodecError:
             self.base.record_bad(t)
-            return
+            return False
         if feedback.basic is None:  # every bridge sends the basic sensor data: this is noise
             self.base.record_bad(t)
-            return
+            return False
         verdict = self.gate.judge(feedback, t)
         if verdict is Verdict.REJECT:
             self.base.record_bad(t)
-            return
+            return False
         self.base.record_good(t)
         self.latest_feedback = feedback
         self.peer.observe(feedback)
@@ -133,20 +134,23 @@ class RobotLink:
             if verdict is Verdict.REANCHOR:
                 self.listener.on_discontinuity(self.gate.last_problem, t)
             self.listener.on_feedback(feedback, t)
+        return True
 
     def lidar_datagram(self, data: bytes) -> None:
         t = self.clock.now()
+        taken = True
         try:
             scan = decode_scan(data)
         except CodecError:
             self.lidar.record_bad(t)
+            taken = False
         else:
             self.lidar.record_good(t)
             self.latest_scan = scan
             if self.listener is not None:
                 self.listener.on_scan(scan, t)
         if self.tap is not None:
-            self.tap.datagram("lidar", "in", bytes(data), t)
+            self.tap.datagram("lidar", "in", bytes(data), t, taken)
 
     def foreign_datagram(self, stream: Stream) -> None:
         (self.base if stream == "base" else self.lidar).record_foreign()
@@ -170,7 +174,7 @@ class RobotLink:
         self.commands_sent += 1
         self._last_hail = self.clock.now()
         if self.tap is not None:
-            self.tap.datagram("base", "out", data, self._last_hail)
+            self.tap.datagram("base", "out", data, self._last_hail, True)
 
     def hail(self) -> None:
         """A command that moves nothing (the power-rail prefix alone): the bridge answers
@@ -182,7 +186,7 @@ class RobotLink:
         self.transport.send_lidar(LIDAR_SUBSCRIBE)
         self._last_subscribe = self.clock.now()
         if self.tap is not None:
-            self.tap.datagram("lidar", "out", bytes(LIDAR_SUBSCRIBE), self._last_subscribe)
+            self.tap.datagram("lidar", "out", bytes(LIDAR_SUBSCRIBE), self._last_subscribe, True)
 
     def tick(self, hail: bool = True) -> None:
         """Re-subscribe when no scan came for ``resubscribe_s`` (since a scan or a subscribe),

@@ -17,7 +17,6 @@ goes on without it.
 from __future__ import annotations
 
 import contextlib
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
@@ -26,6 +25,7 @@ import yaml
 from mcap.records import Schema
 from mcap_ros2.writer import Writer
 
+from rmr_algos.mapio.fileio import write_atomic
 from rmr_tui.record.cdr import encode_occupancy_grid
 from rmr_tui.record.msgdefs import MSGDEFS
 
@@ -149,20 +149,36 @@ class BagWriter:
         except OSError as error:
             self._fail(error)
 
+    def abandon(self, why: str) -> None:
+        """Stop writing (a fault outside the disk's: the caller says what); the finished files
+        stay named in the metadata."""
+        if not self.failed:
+            self.failed = why
+            self._close_file()
+
     def _begin_file(self) -> None:
         self._current = _File(f"{self.directory.name}_{len(self._done)}.mcap")
-        self._file = open(self.directory / self._current.name, "wb")  # noqa: SIM115 - closed by _finish_file
+        self._file = open(self.directory / self._current.name, "wb")  # noqa: SIM115 - closed by _close_file
         self._writer = _Writer(self._file)
         self._schemas = {}
+
+    def _close_file(self) -> None:
+        file = self._file
+        self._current, self._writer, self._file = None, None, None
+        if file is not None:
+            with contextlib.suppress(OSError):  # the disk that failed the write may fail this too
+                file.close()
 
     def _finish_file(self) -> None:
         """Footer the current file and name it in the metadata (an empty one is dropped)."""
         current, writer, file = self._current, self._writer, self._file
         self._current, self._writer, self._file = None, None, None
-        if writer is not None:
-            writer.finish()  # type: ignore[no-untyped-call]
-        if file is not None:
-            file.close()
+        try:
+            if writer is not None:
+                writer.finish()  # type: ignore[no-untyped-call]
+        finally:
+            if file is not None:
+                file.close()
         if current is not None:
             if current.first_ns is None:
                 (self.directory / current.name).unlink(missing_ok=True)
@@ -172,10 +188,7 @@ class BagWriter:
 
     def _fail(self, error: OSError) -> None:
         self.failed = f"recording to {self.directory} stopped: {error.strerror or error}"
-        if self._file is not None:
-            with contextlib.suppress(OSError):  # the disk that failed the write may fail this too
-                self._file.close()
-        self._current, self._writer, self._file = None, None, None
+        self._close_file()
 
     def _write_metadata(self) -> None:
         """The finished files' metadata, whole, in place of the last."""
@@ -205,7 +218,5 @@ class BagWriter:
                        "duration": {"nanoseconds": max(0, f.last_ns - (f.first_ns or 0))},
                        "message_count": sum(f.counts.values())} for f in self._done],
         }
-        target = self.directory / METADATA_FILE
-        scratch = target.with_suffix(".yaml.tmp")
-        scratch.write_text(yaml.safe_dump({"rosbag2_bagfile_information": info}, sort_keys=False))
-        os.replace(scratch, target)
+        text = yaml.safe_dump({"rosbag2_bagfile_information": info}, sort_keys=False)
+        write_atomic({self.directory / METADATA_FILE: text.encode()})  # MapSaveError is an OSError

@@ -34,6 +34,7 @@ import numpy as np
 
 from rmr_algos.lidar_model import LidarModel
 from rmr_algos.odometry import Pose
+from rmr_tui.brain.events import LogEntry
 from rmr_tui.brain.interface import BrainFace
 from rmr_tui.brain.snapshot import SessionSnapshot
 from rmr_tui.clock import Clock, local_time
@@ -78,7 +79,8 @@ class Recorder:
         self._battery_at = -math.inf
         self._path: tuple[tuple[float, float], ...] = ()
         self._goal: tuple[float, float] | None = None
-        self._logged = 0
+        log = session.snapshot().log
+        self._last_logged: LogEntry | None = log[-1] if log else None  # what came before is not this bag's
         link.tap = self
 
     @property
@@ -97,13 +99,21 @@ class Recorder:
 
     # ---- the tap ----
 
-    def datagram(self, stream: Stream, direction: Direction, data: bytes, t: float) -> None:
+    def datagram(self, stream: Stream, direction: Direction, data: bytes, t: float, taken: bool) -> None:
+        """Called from the link for every datagram: nothing raised here may reach it (a
+        recorder's fault ends the recording, never the session)."""
+        try:
+            self._record(stream, direction, data, t, taken)
+        except Exception as error:  # noqa: BLE001 - see above
+            self.bag.abandon(f"recording to {self.directory} stopped: {error!r}")
+
+    def _record(self, stream: Stream, direction: Direction, data: bytes, t: float, taken: bool) -> None:
         ns = self._ns(t)
         stamp = _stamp(ns)
         self.bag.write("/rmr/datagrams", DATAGRAM,
                        {"stamp": stamp, "stream": stream, "direction": direction, "data": data,
                         "session_s": t}, ns)
-        if direction == "out":
+        if direction == "out" or not taken:  # a bad datagram changed no state: nothing derived
             return
         snap = self.session.snapshot()
         if stream == "base":
@@ -153,13 +163,14 @@ class Recorder:
             self.bag.write("/map", TOPICS["/map"], _occupancy(stamp, snap), ns)
 
     def _events(self, snap: SessionSnapshot, stamp: dict[str, int], ns: int) -> None:
-        log = snap.log
-        if len(log) < self._logged:  # the log keeps its newest entries only
-            self._logged = 0
-        for entry in log[self._logged:]:
+        log = snap.log  # the newest entries only: find the last one written by identity, not count
+        if not log or log[-1] is self._last_logged:
+            return
+        start = next((i + 1 for i in range(len(log) - 1, -1, -1) if log[i] is self._last_logged), 0)
+        for entry in log[start:]:
             self.bag.write("/rmr/events", TOPICS["/rmr/events"],
                            {"data": json.dumps({"t": round(entry.time_s, 3), "text": entry.text})}, ns)
-        self._logged = len(log)
+        self._last_logged = log[-1]
 
 
 def laser_scan(stamp: dict[str, int], angles: np.ndarray, ranges: np.ndarray, valid: np.ndarray,

@@ -279,17 +279,16 @@ class MapFrame:
         self.view = view
         self.glyphs = glyphs if glyphs is not None else current()
         self._chars = cell_chars(self.glyphs.cells)
-        self._grid_key: tuple[int, int] | None = None
+        self._grid_key: int | None = None
         self._wall_bits = np.zeros((view.height, view.width), dtype=np.uint8)
         self._background = np.zeros((view.height, view.width), dtype=bool)
-        self._classes: tuple[np.ndarray, np.ndarray] | None = None  # the masks pooled last
+        self._classes: tuple[tuple[float, float, float], np.ndarray, np.ndarray] | None = None  # pooled last
         self._rows: RowCache[Line] = RowCache(view.height)
 
     def _pool_grid(self, grid: OccupancyGrid | None) -> None:
-        key = (id(grid), grid.version) if grid is not None else None
+        key = grid.contents if grid is not None else None  # renewed by every change of the cells
         if key == self._grid_key:
             return
-        same_grid = key is not None and self._grid_key is not None and key[0] == self._grid_key[0]
         self._grid_key = key
         if grid is None:
             self._wall_bits[:] = 0
@@ -298,10 +297,12 @@ class MapFrame:
             return
         # A scan changes the log-odds of hundreds of cells but rarely what they show.
         occupied, free = grid.occupied(), grid.free()
+        where = (grid.origin_x, grid.origin_y, grid.resolution)
         kept = self._classes
-        if same_grid and kept is not None and np.array_equal(kept[0], occupied) and np.array_equal(kept[1], free):
+        if kept is not None and kept[0] == where and np.array_equal(kept[1], occupied) \
+                and np.array_equal(kept[2], free):
             return
-        self._classes = (occupied, free)
+        self._classes = (where, occupied, free)
         walls, self._background = grid_layers(grid, self.view, occupied, free)
         self._wall_bits = dots_to_bits(walls)
 

@@ -58,8 +58,8 @@ class MapView(Widget):
         self._centre = (0.0, 0.0)
         self._frame: MapFrame | None = None
         self._strips: list[Strip] | None = None
-        self._lines_shown: list[tuple[int, Strip]] = []  # (id of a frame's line, its strip)
-        self._kept_lines: list[Line] = []
+        self._lines: list[Line] = []  # the frame's rows last turned into strips ...
+        self._line_strips: list[Strip] = []  # ... and those strips
         self._known: tuple[tuple[int, int] | None, Extent | None] = (None, None)  # grid key, its extent
         self._drag: tuple[int, int, float, float] | None = None  # screen x, y and centre at the press
         self._dragged = False  # the press moved: its click picks no goal
@@ -231,10 +231,11 @@ class MapView(Widget):
             self._strips = None
         if self._strips is None:
             lines = self._frame.render(self._scene, self._message)
-            kept = dict(self._lines_shown)  # a row the frame kept keeps its strip
-            self._strips = [kept.get(id(line)) or Strip(line, view.width) for line in lines]
-            self._lines_shown = [(id(line), strip) for line, strip in zip(lines, self._strips)]
-            self._kept_lines = lines  # the ids above stay valid while the lines live
+            same_rows = len(self._lines) == len(lines)
+            # A row the frame kept (the very same Line) keeps its strip.
+            self._strips = [self._line_strips[i] if same_rows and self._lines[i] is line else Strip(line, view.width)
+                            for i, line in enumerate(lines)]
+            self._lines, self._line_strips = list(lines), self._strips
         return self._strips
 
     def render_line(self, y: int) -> Strip:

@@ -47,14 +47,14 @@ class MessageLog(Static):
     def __init__(self, *, id: str | None = None) -> None:
         super().__init__("", id=id)
         self.border_title = "Messages · e hides"
-        self._key: tuple[int, float, int] | None = None
+        self._key: tuple[int, int, int] | None = None
         self._entries: tuple[LogEntry, ...] | None = None
         self._plain = ""
 
     def show(self, entries: tuple[LogEntry, ...]) -> bool:
         self._entries = entries
         rows = max(1, self.content_size.height or self.size.height)
-        last = entries[-1].time_s if entries else -1.0
+        last = id(entries[-1]) if entries else 0  # the log keeps its newest: a count alone stops growing
         key = (len(entries), last, rows)
         if key == self._key:
             return False

@@ -288,7 +288,8 @@ class SnapshotPanel(Static):
 
     def __init__(self, *, id: str | None = None, title: str | None = None) -> None:
         super().__init__("", id=id)
-        self.border_title = title if title is not None else self.TITLE.format(sep=current().sep)
+        self.base_title = title if title is not None else self.TITLE.format(sep=current().sep)
+        self.border_title = self.base_title
         self.auto_links = False  # no text here is a link: spare Textual's link styling of each line
         self._last: Text | None = None
 

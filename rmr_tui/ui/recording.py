@@ -38,7 +38,7 @@ class RecordingActions(App[None]):
         if failure:
             self.session.note(failure)
         recorder = control.recorder
-        title = LinkPanel.TITLE
+        title = link.base_title  # "Link · 192.168.1.11"
         if recorder is not None:
             title = f"{title} {current().sep} REC {recorder.directory.name}"
         set_border(link, title=title)
